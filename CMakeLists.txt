@@ -1,0 +1,91 @@
+cmake_minimum_required(VERSION 3.25)
+project(exo VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Hard-real-time controller for power augmentation in a lower-limb exoskeleton")
+
+# ---- options -------------------------------------------------------------------------------
+# The board build has no SUNDIALS (Debian's libsundials-dev is not installable for arm64), so the
+# plant model and everything that needs it sits behind EXO_BUILD_SIM.
+option(EXO_BUILD_SIM "Build the SUNDIALS plant, the sim HAL and `exo sim`" ON)
+option(EXO_BUILD_TESTS "Build the unit/integration/timing tests" ON)
+option(EXO_BUILD_BENCH "Build the Google Benchmark executables" ON)
+option(EXO_WERROR "Treat warnings as errors" OFF)
+set(EXO_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread | empty")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+# ---- warnings and floating point -----------------------------------------------------------
+# -ffp-contract=off on every architecture: GCC contracts a*b+c into FMA on aarch64 by default,
+# which makes golden-value and bit-identical tests differ between x86-64 and the board.
+add_library(exo_options INTERFACE)
+target_compile_options(exo_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wnon-virtual-dtor
+  -ffp-contract=off $<$<BOOL:${EXO_WERROR}>:-Werror>)
+if(EXO_SANITIZE)
+  target_compile_options(exo_options INTERFACE -fsanitize=${EXO_SANITIZE} -fno-omit-frame-pointer
+                                               -fno-sanitize-recover=all)
+  target_link_options(exo_options INTERFACE -fsanitize=${EXO_SANITIZE})
+  target_compile_definitions(exo_options INTERFACE EXO_SANITIZER_BUILD=1)
+endif()
+
+# ---- dependencies (Debian packages only; see README "Dependencies") ------------------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+# toml++ in its header-only mode on every target: Debian's CMake package config points at a
+# wrong include prefix, and the cross sysroots have no arm build of libtomlplusplus anyway.
+find_path(EXO_TOMLPP_INCLUDE toml++/toml.h PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+add_library(exo_tomlpp INTERFACE)
+target_include_directories(exo_tomlpp SYSTEM INTERFACE ${EXO_TOMLPP_INCLUDE})
+target_compile_definitions(exo_tomlpp INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1)
+add_library(tomlplusplus::tomlplusplus ALIAS exo_tomlpp)
+find_package(CLI11 2 QUIET)
+if(NOT CLI11_FOUND)
+  find_path(EXO_CLI11_INCLUDE CLI/CLI.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+  add_library(cli11_header INTERFACE)
+  target_include_directories(cli11_header SYSTEM INTERFACE ${EXO_CLI11_INCLUDE})
+  add_library(CLI11::CLI11 ALIAS cli11_header)
+endif()
+if(EXO_BUILD_SIM)
+  find_package(SUNDIALS 6 REQUIRED COMPONENTS cvode nvecserial)
+endif()
+
+set(EXO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+set(EXO_CONFIG_DIR ${CMAKE_CURRENT_SOURCE_DIR}/config)
+
+if(EXO_BUILD_TESTS)
+  enable_testing()
+  include(GoogleTest)
+  if(CMAKE_CROSSCOMPILING)
+    # Debian ships GoogleTest sources; build them for the target (see docs/platform notes).
+    add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+    if(NOT TARGET GTest::gtest_main)
+      add_library(GTest::gtest_main ALIAS gtest_main)
+      add_library(GTest::gtest ALIAS gtest)
+      add_library(GTest::gmock ALIAS gmock)
+    endif()
+  else()
+    find_package(GTest REQUIRED)
+  endif()
+endif()
+if(EXO_BUILD_BENCH AND NOT CMAKE_CROSSCOMPILING)
+  find_package(benchmark REQUIRED)
+else()
+  set(EXO_BUILD_BENCH OFF)
+endif()
+
+# ---- layers (arrows point down: apps -> sim -> hal -> modules -> core) ---------------------
+add_subdirectory(core)
+add_subdirectory(modules)
+add_subdirectory(hal)
+if(EXO_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
+add_subdirectory(apps)
+if(EXO_BUILD_TESTS OR EXO_BUILD_BENCH)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,13 @@
+# `exo`: one thin executable, one file per subcommand (cmd_*.cpp registers itself).
+file(GLOB EXO_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(NOT EXO_BUILD_SIM)
+  # Subcommands that need the plant are not part of the board build.
+  list(FILTER EXO_APP_SOURCES EXCLUDE REGEX "cmd_(sim|train|faults|ablation|replay)\\.cpp$")
+endif()
+add_executable(exo ${EXO_APP_SOURCES})
+target_link_libraries(exo PRIVATE exo_modules exo_hal exo_core CLI11::CLI11 exo_options)
+if(EXO_BUILD_SIM)
+  target_link_libraries(exo PRIVATE exo_sim)
+  target_compile_definitions(exo PRIVATE EXO_HAVE_SIM=1)
+endif()
+target_compile_definitions(exo PRIVATE EXO_DEFAULT_CONFIG_DIR="${EXO_CONFIG_DIR}")

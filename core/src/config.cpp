@@ -1,0 +1,276 @@
+#include "exo/core/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace exo::cfg {
+
+namespace {
+std::string fmt_num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+}  // namespace
+
+void SchemaRecorder::add(SpecRow row) {
+  auto same = [&](const SpecRow& r) { return r.key == row.key; };
+  if (std::find_if(rows_.begin(), rows_.end(), same) == rows_.end()) rows_.push_back(std::move(row));
+}
+
+std::string SchemaRecorder::markdown() const {
+  std::ostringstream os;
+  os << "| key | type | unit | range | default | description | source |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows_) {
+    os << "| `" << r.key << "` | " << r.type << " | " << r.unit << " | " << r.range << " | "
+       << r.def << " | " << r.desc << " | " << r.source << " |\n";
+  }
+  return os.str();
+}
+
+Section::Section(std::shared_ptr<const toml::table> owner, const toml::table* t, std::string file,
+                 std::string path, SchemaRecorder* rec)
+    : owner_(std::move(owner)),
+      t_(t),
+      file_(std::move(file)),
+      path_(std::move(path)),
+      rec_(rec),
+      used_(std::make_shared<std::vector<std::string>>()) {}
+
+std::string Section::full(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+std::string Section::where(const toml::node* n) const {
+  std::ostringstream os;
+  os << file_;
+  if (n != nullptr && n->source().begin.line > 0) os << ":" << n->source().begin.line;
+  return os.str();
+}
+
+void Section::fail(std::string_view key, std::string_view msg) const {
+  const toml::node* n = (t_ != nullptr) ? t_->get(key) : nullptr;
+  throw ConfigError(where(n) + ": key '" + full(key) + "' " + std::string(msg));
+}
+
+const toml::node* Section::find(std::string_view key) {
+  used_->emplace_back(key);
+  return (t_ != nullptr) ? t_->get(key) : nullptr;
+}
+
+bool Section::has(std::string_view key) const { return t_ != nullptr && t_->contains(key); }
+
+double Section::get(const Num& s) {
+  if (rec_ != nullptr) {
+    rec_->add({full(s.key), "number", std::string(s.unit),
+               "[" + fmt_num(s.lo) + ", " + fmt_num(s.hi) + "]", fmt_num(s.def),
+               std::string(s.desc), std::string(s.source)});
+  }
+  const toml::node* n = find(s.key);
+  if (n == nullptr) return s.def;
+  std::optional<double> v = n->value<double>();  // accepts integers too
+  if (!v || !n->is_number()) {
+    throw ConfigError(where(n) + ": key '" + full(s.key) + "' must be a number (" +
+                      std::string(s.unit) + ")");
+  }
+  if (!std::isfinite(*v) || *v < s.lo || *v > s.hi) {
+    throw ConfigError(where(n) + ": key '" + full(s.key) + "' = " + fmt_num(*v) +
+                      " is out of range [" + fmt_num(s.lo) + ", " + fmt_num(s.hi) + "] " +
+                      std::string(s.unit));
+  }
+  return *v;
+}
+
+std::int64_t Section::get(const Int& s) {
+  if (rec_ != nullptr) {
+    rec_->add({full(s.key), "integer", std::string(s.unit),
+               "[" + std::to_string(s.lo) + ", " + std::to_string(s.hi) + "]",
+               std::to_string(s.def), std::string(s.desc), std::string(s.source)});
+  }
+  const toml::node* n = find(s.key);
+  if (n == nullptr) return s.def;
+  if (!n->is_integer()) {
+    throw ConfigError(where(n) + ": key '" + full(s.key) + "' must be an integer");
+  }
+  const std::int64_t v = *n->value<std::int64_t>();
+  if (v < s.lo || v > s.hi) {
+    throw ConfigError(where(n) + ": key '" + full(s.key) + "' = " + std::to_string(v) +
+                      " is out of range [" + std::to_string(s.lo) + ", " + std::to_string(s.hi) +
+                      "] " + std::string(s.unit));
+  }
+  return v;
+}
+
+bool Section::get(const Bool& s) {
+  if (rec_ != nullptr) {
+    rec_->add({full(s.key), "bool", "", "true/false", s.def ? "true" : "false",
+               std::string(s.desc), std::string(s.source)});
+  }
+  const toml::node* n = find(s.key);
+  if (n == nullptr) return s.def;
+  if (!n->is_boolean()) {
+    throw ConfigError(where(n) + ": key '" + full(s.key) + "' must be true or false");
+  }
+  return *n->value<bool>();
+}
+
+std::string Section::get(const Str& s) {
+  if (rec_ != nullptr) {
+    rec_->add({full(s.key), "string", "", s.allowed.empty() ? "" : std::string(s.allowed),
+               "\"" + std::string(s.def) + "\"", std::string(s.desc), std::string(s.source)});
+  }
+  const toml::node* n = find(s.key);
+  std::string v(s.def);
+  if (n != nullptr) {
+    if (!n->is_string()) {
+      throw ConfigError(where(n) + ": key '" + full(s.key) + "' must be a string");
+    }
+    v = *n->value<std::string>();
+  }
+  if (!s.allowed.empty()) {
+    std::string_view rest = s.allowed;
+    bool ok = false;
+    while (!rest.empty()) {
+      const auto bar = rest.find('|');
+      const auto tok = rest.substr(0, bar);
+      if (tok == v) ok = true;
+      rest = (bar == std::string_view::npos) ? std::string_view{} : rest.substr(bar + 1);
+    }
+    if (!ok) {
+      throw ConfigError(where(n) + ": key '" + full(s.key) + "' = \"" + v + "\" is not one of " +
+                        std::string(s.allowed));
+    }
+  }
+  return v;
+}
+
+std::vector<double> Section::get(const NumList& s) {
+  if (rec_ != nullptr) {
+    rec_->add({full(s.key), "number list", std::string(s.unit),
+               "[" + fmt_num(s.lo) + ", " + fmt_num(s.hi) + "], " + std::to_string(s.min_len) +
+                   ".." + std::to_string(s.max_len) + " items",
+               "(required)", std::string(s.desc), std::string(s.source)});
+    return {};
+  }
+  const toml::node* n = find(s.key);
+  if (n == nullptr) {
+    throw ConfigError(file_ + ": missing required key '" + full(s.key) + "' (" +
+                      std::string(s.desc) + ")");
+  }
+  const toml::array* arr = n->as_array();
+  if (arr == nullptr) {
+    throw ConfigError(where(n) + ": key '" + full(s.key) + "' must be an array of numbers");
+  }
+  if (arr->size() < s.min_len || arr->size() > s.max_len) {
+    throw ConfigError(where(n) + ": key '" + full(s.key) + "' has " + std::to_string(arr->size()) +
+                      " items, allowed " + std::to_string(s.min_len) + ".." +
+                      std::to_string(s.max_len));
+  }
+  std::vector<double> out;
+  out.reserve(arr->size());
+  for (const auto& e : *arr) {
+    std::optional<double> v = e.value<double>();
+    if (!v || !e.is_number() || !std::isfinite(*v) || *v < s.lo || *v > s.hi) {
+      throw ConfigError(where(&e) + ": key '" + full(s.key) + "' item " +
+                        std::to_string(out.size()) + " must be a number in [" + fmt_num(s.lo) +
+                        ", " + fmt_num(s.hi) + "] " + std::string(s.unit));
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
+Section Section::section(std::string_view key, bool required) {
+  const toml::node* n = find(key);
+  const toml::table* sub = nullptr;
+  if (n != nullptr) {
+    sub = n->as_table();
+    if (sub == nullptr) throw ConfigError(where(n) + ": key '" + full(key) + "' must be a table");
+  } else if (required && rec_ == nullptr) {
+    throw ConfigError(file_ + ": missing required table [" + full(key) + "]");
+  }
+  Section s(owner_, sub, file_, full(key), rec_);
+  children_used_.push_back(s.used_);
+  return s;
+}
+
+std::vector<Section> Section::sections(std::string_view key) {
+  std::vector<Section> out;
+  const toml::node* n = find(key);
+  if (n == nullptr) return out;
+  const toml::array* arr = n->as_array();
+  if (arr == nullptr || !arr->is_array_of_tables()) {
+    throw ConfigError(where(n) + ": key '" + full(key) + "' must be an array of tables [[" +
+                      full(key) + "]]");
+  }
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    Section s(owner_, (*arr)[i].as_table(), file_, full(key) + "[" + std::to_string(i) + "]",
+              rec_);
+    children_used_.push_back(s.used_);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<std::string> Section::keys() const {
+  std::vector<std::string> out;
+  if (t_ == nullptr) return out;
+  for (const auto& [k, v] : *t_) out.emplace_back(k.str());
+  return out;
+}
+
+void Section::finish() const {
+  if (t_ == nullptr) return;
+  std::string unknown;
+  const toml::node* first = nullptr;
+  for (const auto& [k, v] : *t_) {
+    if (std::find(used_->begin(), used_->end(), k.str()) == used_->end()) {
+      if (first == nullptr) first = &v;
+      unknown += (unknown.empty() ? "'" : ", '") + full(k.str()) + "'";
+    }
+  }
+  if (!unknown.empty()) throw ConfigError(where(first) + ": unknown key " + unknown);
+}
+
+Document Document::load(const std::filesystem::path& file) {
+  Document d;
+  d.file_ = file;
+  try {
+    d.table_ = std::make_shared<toml::table>(toml::parse_file(file.string()));
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << file.string() << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+       << e.description();
+    throw ConfigError(os.str());
+  }
+  return d;
+}
+
+Document Document::parse(std::string_view text, std::string file_label) {
+  Document d;
+  d.file_ = file_label;
+  try {
+    d.table_ = std::make_shared<toml::table>(toml::parse(text, file_label));
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << file_label << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+       << e.description();
+    throw ConfigError(os.str());
+  }
+  return d;
+}
+
+Document Document::schema(SchemaRecorder& rec) {
+  Document d;
+  d.table_ = std::make_shared<toml::table>();
+  d.file_ = "<schema>";
+  d.rec_ = &rec;
+  return d;
+}
+
+Section Document::root() { return Section(table_, table_.get(), file_.string(), "", rec_); }
+
+}  // namespace exo::cfg

@@ -1,0 +1,11 @@
+# exo_hal: the controller-facing HAL interface and the board backends (SPEX over SocketCAN).
+file(GLOB_RECURSE EXO_HAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(EXO_HAL_SOURCES)
+  add_library(exo_hal STATIC ${EXO_HAL_SOURCES})
+  target_include_directories(exo_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(exo_hal PUBLIC exo_core exo_options)
+else()
+  add_library(exo_hal INTERFACE)
+  target_include_directories(exo_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(exo_hal INTERFACE exo_core)
+endif()

@@ -1,0 +1,48 @@
+# Tests mirror the source folders: unit/<area>/, integration/, timing/, fuzz/, bench/.
+#
+# exo_add_test(<name> SOURCES a.cpp ... LIBS lib ... [LABELS l ...] [TIMING])
+#   One GoogleTest executable, tests discovered by gtest_discover_tests so each TEST is one
+#   ctest entry. TIMING marks wall-clock tests: they are labelled `timing`, and skip themselves
+#   under emulation (EXO_UNDER_EMULATION is defined when cross-compiling: qemu-user timing says
+#   nothing about the board).
+function(exo_add_test name)
+  cmake_parse_arguments(T "TIMING" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main exo_options)
+  target_compile_definitions(${name} PRIVATE EXO_SOURCE_DIR="${EXO_SOURCE_DIR}"
+                                             EXO_CONFIG_DIR="${EXO_CONFIG_DIR}")
+  if(CMAKE_CROSSCOMPILING)
+    target_compile_definitions(${name} PRIVATE EXO_UNDER_EMULATION=1)
+  endif()
+  set(labels ${T_LABELS})
+  if(T_TIMING)
+    list(APPEND labels timing)
+  endif()
+  if(NOT labels)
+    set(labels unit)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 DISCOVERY_MODE PRE_TEST
+                       PROPERTIES LABELS "${labels}" ENVIRONMENT "EXO_CONFIG_DIR=${EXO_CONFIG_DIR}")
+endfunction()
+
+# exo_add_bench(<name> SOURCES ... LIBS ...): a Google Benchmark executable (host only).
+function(exo_add_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  if(NOT EXO_BUILD_BENCH)
+    return()
+  endif()
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark exo_options)
+  target_compile_definitions(${name} PRIVATE EXO_SOURCE_DIR="${EXO_SOURCE_DIR}"
+                                             EXO_CONFIG_DIR="${EXO_CONFIG_DIR}")
+endfunction()
+
+file(GLOB exo_test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/unit/* ${CMAKE_CURRENT_SOURCE_DIR}/integration
+     ${CMAKE_CURRENT_SOURCE_DIR}/timing ${CMAKE_CURRENT_SOURCE_DIR}/fuzz
+     ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+foreach(d ${exo_test_dirs})
+  if(IS_DIRECTORY ${d} AND EXISTS ${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()
