@@ -5,3 +5,12 @@ add_library(exo_core STATIC ${EXO_CORE_SOURCES})
 target_include_directories(exo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(exo_core PUBLIC Eigen3::Eigen Threads::Threads exo_options
                                PRIVATE tomlplusplus::tomlplusplus)
+
+# Test-only allocation counter (replacement operator new/delete + malloc family). Never link it
+# into the firmware: tests link it to prove the RT loop allocates nothing.
+add_library(exo_alloc_guard STATIC ${CMAKE_CURRENT_SOURCE_DIR}/alloc_guard/alloc_guard.cpp)
+target_include_directories(exo_alloc_guard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(exo_alloc_guard PRIVATE exo_options)
+# The hooks must be linked even though nothing references them by name.
+target_link_options(exo_alloc_guard INTERFACE
+  "LINKER:--whole-archive" $<TARGET_FILE:exo_alloc_guard> "LINKER:--no-whole-archive")
