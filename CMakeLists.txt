@@ -25,7 +25,9 @@ endif()
 add_library(exo_options INTERFACE)
 target_compile_options(exo_options INTERFACE
   -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wnon-virtual-dtor
-  -ffp-contract=off $<$<BOOL:${EXO_WERROR}>:-Werror>)
+  -ffp-contract=off $<$<BOOL:${EXO_WERROR}>:-Werror>
+  # GCC 12 at -O3 reports a false -Wrestrict inside libstdc++'s std::string (GCC bug 105329).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(EXO_SANITIZE)
   target_compile_options(exo_options INTERFACE -fsanitize=${EXO_SANITIZE} -fno-omit-frame-pointer
                                                -fno-sanitize-recover=all)
