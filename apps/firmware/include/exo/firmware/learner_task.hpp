@@ -1,0 +1,43 @@
+// The low-priority task: runs the learner on every finished gait cycle and drains the telemetry
+// ring into the CSV log (both off the RT thread). Prints a progress line at most twice a second.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+#include "exo/core/executive.hpp"
+#include "exo/firmware/firmware_task.hpp"
+#include "exo/firmware/tick_csv.hpp"
+#include "exo/strategy/learner.hpp"
+
+namespace exo::firmware {
+
+class LearnerTask final : public exo::core::BackgroundTask {
+ public:
+  LearnerTask(exo::strategy::Learner& learner, TelemetryRing& telemetry, TickCsvWriter* csv,
+              std::uint64_t total_ticks, bool progress);
+
+  // Work is pending when a cycle report waits or the telemetry ring is half full; in lock-step
+  // the executive waits for both, so no record is ever dropped and logs are bit-identical.
+  bool pending() const noexcept override;
+  void run_once() override;
+  void drain();  // final drain after the run
+  // Heartbeat the supervisor watches (incremented every run_once).
+  const std::atomic<std::uint64_t>& heartbeat() const noexcept { return heartbeat_; }
+
+ private:
+  void progress(std::uint64_t tick);
+
+  exo::strategy::Learner& learner_;
+  TelemetryRing& telemetry_;
+  TickCsvWriter* csv_;
+  std::uint64_t total_ticks_;
+  bool progress_;
+  std::atomic<std::uint64_t> heartbeat_{0};
+  std::uint64_t last_tick_ = 0;
+  std::chrono::steady_clock::time_point last_print_{};
+};
+
+}  // namespace exo::firmware

@@ -1,0 +1,51 @@
+#include "exo/firmware/learner_task.hpp"
+
+namespace exo::firmware {
+
+LearnerTask::LearnerTask(exo::strategy::Learner& learner, TelemetryRing& telemetry,
+                         TickCsvWriter* csv, std::uint64_t total_ticks, bool progress)
+    : learner_(learner),
+      telemetry_(telemetry),
+      csv_(csv),
+      total_ticks_(total_ticks),
+      progress_(progress) {}
+
+bool LearnerTask::pending() const noexcept {
+  return learner_.pending() || telemetry_.size() >= TelemetryRing::capacity() / 2;
+}
+
+void LearnerTask::run_once() {
+  learner_.run_once();
+  drain();
+  heartbeat_.fetch_add(1, std::memory_order_relaxed);
+  if (progress_) progress(last_tick_);
+}
+
+void LearnerTask::drain() {
+  exo::strategy::TickRecord r;
+  while (telemetry_.try_pop(r)) {
+    last_tick_ = r.tick;
+    if (csv_ != nullptr) csv_->write(r);
+  }
+}
+
+void LearnerTask::progress(std::uint64_t tick) {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_print_ < std::chrono::milliseconds(500) && tick + 1 < total_ticks_) return;
+  last_print_ = now;
+  const double frac = total_ticks_ > 0 ? static_cast<double>(tick + 1) /
+                                             static_cast<double>(total_ticks_)
+                                       : 0.0;
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(frac * kWidth);
+  std::string bar(static_cast<std::size_t>(filled), '=');
+  bar.resize(kWidth, ' ');
+  const auto& st = learner_.stats();
+  const double cost = learner_.updates().empty() ? 0.0 : learner_.updates().back().batch_cost;
+  std::fprintf(stderr, "\r[%s] %5.1f%%  cycle %4zu  %-8s  updates %3u  R %.3g   ", bar.c_str(),
+               100.0 * frac, learner_.cycles().size(), exo::strategy::to_string(learner_.phase()),
+               st.updates, cost);
+  std::fflush(stderr);
+}
+
+}  // namespace exo::firmware

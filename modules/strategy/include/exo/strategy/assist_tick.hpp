@@ -1,0 +1,90 @@
+// The 1 kHz half of Fig. 1: HAL frame in -> AFO -> DMP at the AFO phase -> TDE-CFONTSM (or the
+// zero-force law while learning) -> safety -> command out, with the cost of eq. (5) binned per
+// gait cycle. Policies change only at gait-cycle boundaries (AFO phase wrap).
+//
+// RT contract: step() is noexcept, allocates nothing, takes no lock, and exchanges data with the
+// learner only through the wait-free rings in Channels.
+#pragma once
+
+#include <cstdint>
+
+#include "exo/control/sensitivity_amplification.hpp"
+#include "exo/control/tde_cfontsm.hpp"
+#include "exo/core/frames.hpp"
+#include "exo/core/safety_supervisor.hpp"
+#include "exo/gait/afo_pool.hpp"
+#include "exo/learning/cycle_cost.hpp"
+#include "exo/primitives/rhythmic_dmp.hpp"
+#include "exo/strategy/channels.hpp"
+#include "exo/strategy/protocol_params.hpp"
+#include "exo/strategy/tick_record.hpp"
+
+namespace exo::strategy {
+
+struct AssistConfig {
+  exo::gait::AfoParams afo;
+  exo::primitives::DmpParams dmp;
+  exo::control::TdeCfontsmParams control;
+  exo::control::SacParams sac;
+  exo::core::SafetyLimits safety;
+  ProtocolParams protocol;
+  exo::learning::CostParams cost;
+  double dt_s = 0.001;
+  double omega0_rad_s = 0.0;  // AFO initial frequency (scenario's expected cadence)
+};
+
+class AssistTick {
+ public:
+  AssistTick(const AssistConfig& cfg, Channels& ch);
+
+  // Call once before the first step with the first sensor frame (bumpless start).
+  void start(const SensorFrame& first) noexcept;
+  // What the executive and HAL report about this tick besides the sensor frame.
+  struct TickInputs {
+    std::uint64_t tick = 0;
+    std::uint32_t hal_status = 0;
+    bool overrun_limit_tripped = false;
+    std::uint64_t learner_heartbeat = 0;
+    bool watchdog_ok = true;
+  };
+  // One control period.
+  void step(const SensorFrame& in, const TickInputs& ti, CommandFrame& out,
+            TickRecord& rec) noexcept;
+
+  Mode mode() const noexcept { return mode_; }
+  const exo::core::SafetySupervisor& supervisor() const noexcept { return safety_; }
+  exo::core::SafetySupervisor& supervisor() noexcept { return safety_; }
+  std::uint64_t cycles() const noexcept { return cycle_; }
+  std::uint64_t dropped_reports() const noexcept { return dropped_reports_; }
+
+ private:
+  void end_cycle(std::uint64_t tick) noexcept;
+  void take_next_policy() noexcept;
+
+  AssistConfig cfg_;
+  Channels& ch_;
+  exo::gait::AfoPool afo_;
+  exo::primitives::RhythmicDmp dmp_;
+  exo::control::TdeCfontsm ctl_;
+  exo::control::SensitivityAmplification sac_;
+  exo::core::SafetySupervisor safety_;
+  exo::learning::CycleCost cost_;
+
+  Mode mode_ = Mode::kTransparent;
+  std::uint32_t policy_id_ = 0;
+  // The next policy is taken a few ticks after the phase wrap, so a learner that answers the
+  // cycle report within that time (always, in lock-step) starts its new batch without losing a
+  // cycle. The DMP state is continuous, so the switch leaves no step in θd.
+  std::uint64_t switch_at_tick_ = 0;
+  bool switch_pending_ = false;
+  bool have_policy_ = false;
+  std::uint64_t cycle_ = 0;
+  std::uint64_t dropped_reports_ = 0;
+  double sum_sq_track_ = 0.0, sum_sq_force_ = 0.0, max_abs_force_ = 0.0;
+  std::uint32_t cycle_ticks_ = 0;
+  double prev_dtheta_h_ = 0.0, ddtheta_h_ = 0.0;
+  double prev_dtheta_e_ = 0.0, ddtheta_e_ = 0.0;
+  bool bad_cycle_ = false;
+};
+
+}  // namespace exo::strategy

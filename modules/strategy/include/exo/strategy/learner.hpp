@@ -1,0 +1,120 @@
+// The low-priority half of Fig. 1, once per gait cycle: AFO features -> GPR initial estimate ->
+// encoder -> PI²-CMA in the latent space -> decoder -> DMP weights, handed to the RT tick through
+// the wait-free policy ring. Implements the paper's protocol (§IV-B): learn in zero-force mode
+// until R < η, then assist; on divergence re-extract the features and relearn from the GPR
+// estimate. Safe exploration: every decoded rollout is screened before it may run.
+//
+// Runs on the learner thread: it may allocate (Eigen), but never blocks the RT side.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "exo/core/safety_limits.hpp"
+#include "exo/learning/latent_map.hpp"
+#include "exo/learning/model_file.hpp"
+#include "exo/learning/pi2cma.hpp"
+#include "exo/learning/rng.hpp"
+#include "exo/primitives/rhythmic_dmp.hpp"
+#include "exo/strategy/channels.hpp"
+#include "exo/strategy/protocol_params.hpp"
+
+namespace exo::strategy {
+
+struct LearnerConfig {
+  ProtocolParams protocol;
+  exo::learning::Pi2CmaParams pi2;
+  exo::learning::CostParams cost;  // η of the convergence test R < η
+  exo::primitives::DmpParams dmp;
+  exo::core::SafetyLimits safety;
+  std::uint64_t seed = 1;
+};
+
+enum class LearnerPhase : std::uint8_t { kExtract, kLearning, kAssist };
+const char* to_string(LearnerPhase p);
+
+struct UpdateLog {
+  std::uint32_t update = 0;
+  std::uint64_t cycle = 0;  // cycle at which the update was made
+  double batch_cost = 0.0;  // mean R of the batch's rollouts
+  double best_cost = 0.0;
+  std::vector<double> mean;  // search-space mean after the update (latent for AE/PCA)
+};
+
+struct CycleLog {
+  CycleReport report;
+  LearnerPhase phase = LearnerPhase::kExtract;
+};
+
+struct LearnerStats {
+  bool converged = false;
+  std::uint64_t cycles_to_converge = 0;  // cycles from the start of the last learning episode
+  std::uint64_t converged_at_cycle = 0;
+  std::uint32_t updates = 0;
+  std::uint32_t relearn_events = 0;
+  std::uint32_t rollouts_run = 0;
+  std::uint32_t rollouts_rejected = 0;  // decoded samples that failed screening (never ran)
+  std::uint32_t rollouts_unsafe_run = 0;  // rollouts that ran and exceeded a force/limit bound
+};
+
+class Learner {
+ public:
+  Learner(const LearnerConfig& cfg, const exo::learning::Model& model, Channels& ch);
+
+  bool pending() const noexcept { return !ch_.reports.empty(); }
+  // Consume every waiting cycle report; publish policies as needed.
+  void run_once();
+  std::uint64_t heartbeat() const noexcept { return heartbeat_.load(std::memory_order_relaxed); }
+
+  LearnerPhase phase() const noexcept { return phase_; }
+  const LearnerStats& stats() const noexcept { return stats_; }
+  const std::vector<UpdateLog>& updates() const noexcept { return updates_; }
+  const std::vector<CycleLog>& cycles() const noexcept { return cycles_; }
+  std::size_t search_dim() const noexcept { return dim_; }
+
+ private:
+  void on_report(const CycleReport& r);
+  void start_learning(const CycleReport& r);
+  void start_batch();
+  void finish_batch(std::uint64_t cycle);
+  void enter_assist(std::uint64_t cycle, bool converged);
+  bool screen(const exo::primitives::DmpPolicy& p) const;
+  exo::primitives::DmpPolicy policy_from(std::span<const double> x) const;
+  void publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id);
+
+  LearnerConfig cfg_;
+  const exo::learning::Model& model_;
+  Channels& ch_;
+  const exo::learning::LatentMap* map_ = nullptr;  // null for the full DMP space
+  exo::primitives::RhythmicDmp dmp_;
+  std::size_t dim_ = 0;
+  std::vector<double> lo_, hi_;
+
+  LearnerPhase phase_ = LearnerPhase::kExtract;
+  std::unique_ptr<exo::learning::Pi2Cma> pi2_;
+  exo::learning::Rng rng_;
+  std::uint32_t next_id_ = 1;
+  std::uint32_t locked_cycles_ = 0;
+  double feat_amp_ = 0.0, feat_freq_ = 0.0, feat_offset_ = 0.0;
+  double query_amp_ = 0.0, query_freq_ = 0.0;
+  std::uint64_t episode_start_cycle_ = 0;
+  std::uint32_t divergent_ = 0;
+
+  // Current batch: search-space samples, their rollout ids and per-bin costs.
+  std::vector<std::vector<double>> batch_x_;
+  std::vector<std::uint32_t> batch_ids_;
+  std::vector<std::vector<double>> batch_bins_;
+  std::vector<double> batch_cost_;
+  std::vector<bool> batch_done_;
+  std::vector<double> baseline_y_;  // θd of the GPR estimate over one cycle (screening reference)
+  exo::primitives::DmpPolicy mean_policy_{};
+
+  std::atomic<std::uint64_t> heartbeat_{0};
+  LearnerStats stats_;
+  std::vector<UpdateLog> updates_;
+  std::vector<CycleLog> cycles_;
+};
+
+}  // namespace exo::strategy

@@ -1,0 +1,51 @@
+// What crosses between the 1 kHz tick and the learner. Both are trivially copyable PODs that go
+// through fixed-capacity wait-free rings (exo::core::SpscRing): the RT side never blocks.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "exo/learning/cycle_cost.hpp"
+#include "exo/primitives/rhythmic_dmp.hpp"
+
+namespace exo::strategy {
+
+using exo::learning::kMaxCostBins;
+
+// What the exo does during a gait cycle.
+enum class Mode : std::uint8_t {
+  kTransparent = 0,  // zero-force mode, no candidate trajectory (feature extraction)
+  kRollout = 1,      // zero-force mode, a candidate trajectory is scored against the human
+  kAssist = 2,       // the learned trajectory is tracked (power augmentation)
+};
+const char* to_string(Mode m);
+
+// Learner -> RT: the policy to run from the next gait-cycle boundary on.
+struct PolicyMsg {
+  exo::primitives::DmpPolicy policy{};
+  std::uint32_t id = 0;  // unique; echoed in the CycleReport so costs match rollouts
+  Mode mode = Mode::kTransparent;
+};
+
+// RT -> learner: one finished gait cycle.
+struct CycleReport {
+  std::uint64_t cycle = 0;
+  std::uint64_t end_tick = 0;
+  std::uint32_t policy_id = 0;
+  Mode mode = Mode::kTransparent;
+  bool afo_locked = false;
+  bool valid = false;  // period within ±30 % of the AFO period, no safety event
+  std::uint32_t n_bins = 0;
+  std::array<double, kMaxCostBins> bins{};  // eq. (5) integrated per phase bin
+  double cost = 0.0;  // R: eq. (5) integrated over the cycle
+  double period_s = 0.0;
+  double freq_hz = 0.0;    // AFO features at the end of the cycle
+  double amp_rad = 0.0;
+  double offset_rad = 0.0;
+  double rms_track_rad = 0.0;  // RMS(θh − θe) over the cycle
+  double rms_force_n = 0.0;    // RMS(F_int)
+  double max_abs_force_n = 0.0;
+  std::uint32_t n_ticks = 0;
+};
+
+}  // namespace exo::strategy

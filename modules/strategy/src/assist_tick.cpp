@@ -1,0 +1,188 @@
+#include "exo/strategy/assist_tick.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace exo::strategy {
+
+namespace {
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+// First-order low-pass on the differentiated human velocity (the zero-force reference needs an
+// acceleration feed-forward; raw differences of a noisy IMU rate would dominate M̄·q̈).
+constexpr double kAccelFilterHz = 15.0;
+
+exo::core::SafetyState safety_state_for(Mode m) {
+  return m == Mode::kAssist ? exo::core::SafetyState::kAssist : exo::core::SafetyState::kZeroForce;
+}
+}  // namespace
+
+const char* to_string(Mode m) {
+  switch (m) {
+    case Mode::kTransparent: return "transparent";
+    case Mode::kRollout: return "rollout";
+    case Mode::kAssist: return "assist";
+  }
+  return "?";
+}
+
+AssistTick::AssistTick(const AssistConfig& cfg, Channels& ch)
+    : cfg_(cfg),
+      ch_(ch),
+      afo_(cfg.afo),
+      dmp_(cfg.dmp),
+      ctl_(cfg.control),
+      sac_(cfg.sac),
+      safety_(cfg.safety, cfg.dt_s),
+      cost_(cfg.cost) {}
+
+void AssistTick::start(const SensorFrame& first) noexcept {
+  const double th = first.human[0].angle_rad;
+  afo_.reset(cfg_.omega0_rad_s);
+  dmp_.reset(th, first.human[0].velocity_rad_s);
+  ctl_.reset(first.joints[0].angle_rad, first.joints[0].velocity_rad_s);
+  prev_dtheta_h_ = first.human[0].velocity_rad_s;
+  prev_dtheta_e_ = first.joints[0].velocity_rad_s;
+  (void)safety_.request(exo::core::SafetyState::kIdle);
+  (void)safety_.request(exo::core::SafetyState::kZeroForce);
+}
+
+void AssistTick::end_cycle(std::uint64_t tick) noexcept {
+  CycleReport r;
+  r.cycle = cycle_;
+  r.end_tick = tick;
+  r.policy_id = policy_id_;
+  r.mode = mode_;
+  r.afo_locked = afo_.locked();
+  r.n_ticks = cycle_ticks_;
+  r.period_s = static_cast<double>(cycle_ticks_) * cfg_.dt_s;
+  r.freq_hz = afo_.frequency_hz();
+  r.amp_rad = afo_.amplitude();
+  r.offset_rad = afo_.offset();
+  const auto bins = cost_.bins();
+  r.n_bins = static_cast<std::uint32_t>(std::min(bins.size(), kMaxCostBins));
+  std::copy_n(bins.begin(), r.n_bins, r.bins.begin());
+  r.cost = cost_.total();
+  const double n = std::max(1.0, static_cast<double>(cycle_ticks_));
+  r.rms_track_rad = std::sqrt(sum_sq_track_ / n);
+  r.rms_force_n = std::sqrt(sum_sq_force_ / n);
+  r.max_abs_force_n = max_abs_force_;
+  const double expected = r.freq_hz > 0.0 ? 1.0 / r.freq_hz : 0.0;
+  r.valid = !bad_cycle_ && r.afo_locked && expected > 0.0 &&
+            std::abs(r.period_s - expected) <= 0.3 * expected;
+  if (!ch_.reports.try_push(r)) ++dropped_reports_;
+  cost_.reset();
+  sum_sq_track_ = sum_sq_force_ = max_abs_force_ = 0.0;
+  cycle_ticks_ = 0;
+  bad_cycle_ = false;
+  ++cycle_;
+}
+
+void AssistTick::take_next_policy() noexcept {
+  PolicyMsg m;
+  if (!ch_.policies.try_pop(m)) return;  // keep the running policy
+  dmp_.set_policy(m.policy);
+  have_policy_ = true;
+  policy_id_ = m.id;
+  if (m.mode != mode_) {
+    // The supervisor decides: a refused transition (e.g. while in FAULT) keeps the safe mode.
+    if (safety_.request(safety_state_for(m.mode))) mode_ = m.mode;
+  }
+}
+
+void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame& out,
+                      TickRecord& rec) noexcept {
+  const double dt = cfg_.dt_s;
+  const JointState& j = in.joints[0];
+  const double th = in.human[0].angle_rad;
+  const double dth = in.human[0].velocity_rad_s;
+  const double f_int = in.cuffs[0].force_n;
+
+  const double a = 1.0 - std::exp(-kTwoPi * kAccelFilterHz * dt);
+  ddtheta_h_ += a * ((dth - prev_dtheta_h_) / dt - ddtheta_h_);
+  prev_dtheta_h_ = dth;
+
+  // 1. Gait features and phase.
+  afo_.step(th);
+  if (afo_.cycle_wrapped()) {
+    end_cycle(ti.tick);
+    switch_pending_ = true;
+    switch_at_tick_ = ti.tick + cfg_.protocol.policy_switch_delay_ticks;
+  }
+  if (switch_pending_ && ti.tick >= switch_at_tick_) {
+    switch_pending_ = false;
+    take_next_policy();
+  }
+  // 2. Desired trajectory at the AFO phase.
+  const double omega = kTwoPi * afo_.frequency_hz();
+  const exo::primitives::DmpState d = dmp_.step(afo_.phase(), omega);
+
+  // 3. Low-level law. In zero-force mode the exo follows the wearer (reference = the measured
+  //    human motion), so a candidate trajectory never pushes the leg while it is being scored.
+  double tau = 0.0;
+  double th_x = d.y, dth_x = d.yd;  // what eq. (5) compares the human with
+  if (mode_ == Mode::kAssist) {
+    if (cfg_.protocol.law == AssistLaw::kSac) {
+      const double dde = (j.velocity_rad_s - prev_dtheta_e_) / dt;
+      ddtheta_e_ += a * (dde - ddtheta_e_);
+      tau = sac_.step(j.angle_rad, j.velocity_rad_s, ddtheta_e_);
+    } else {
+      tau = ctl_.step({d.y, d.yd, d.ydd, j.angle_rad, j.velocity_rad_s});
+    }
+    th_x = j.angle_rad;
+    dth_x = j.velocity_rad_s;
+  } else {
+    tau = ctl_.step({th, dth, ddtheta_h_, j.angle_rad, j.velocity_rad_s});
+    if (!have_policy_) {
+      th_x = j.angle_rad;
+      dth_x = j.velocity_rad_s;
+    }
+  }
+  prev_dtheta_e_ = j.velocity_rad_s;
+
+  // 4. Cost of eq. (5), binned by phase for the per-time-step PI²-CMA update.
+  cost_.add(afo_.phase() / kTwoPi, th, th_x, dth, dth_x, f_int);
+  const double r = cost_.rate(th, th_x, dth, dth_x, f_int);
+  const double track = th - j.angle_rad;
+  sum_sq_track_ += track * track;
+  sum_sq_force_ += f_int * f_int;
+  max_abs_force_ = std::max(max_abs_force_, std::abs(f_int));
+  ++cycle_ticks_;
+
+  // 5. Safety has the last word on the command.
+  out.n_joints = 1;
+  out.tick = ti.tick;
+  out.mode = CommandMode::kTorque;
+  out.torque_nm[0] = tau;
+  exo::core::SafetyInputs si{};
+  si.sensors = &in;
+  si.tick = ti.tick;
+  si.hal_status = ti.hal_status;
+  si.overrun_limit_tripped = ti.overrun_limit_tripped;
+  si.learner_heartbeat = ti.learner_heartbeat;
+  si.watchdog_ok = ti.watchdog_ok;
+  const exo::core::SafetyState st = safety_.process(si, out);
+  if (st == exo::core::SafetyState::kFault || st == exo::core::SafetyState::kSafeStop) {
+    bad_cycle_ = true;
+  }
+
+  rec.tick = ti.tick;
+  rec.t_s = static_cast<double>(ti.tick) * dt;
+  rec.theta_h = th;
+  rec.theta_e = j.angle_rad;
+  rec.theta_d = d.y;
+  rec.dtheta_h = dth;
+  rec.dtheta_e = j.velocity_rad_s;
+  rec.force = f_int;
+  rec.torque = out.torque_nm[0];
+  rec.phase = afo_.phase();
+  rec.freq = afo_.frequency_hz();
+  rec.amp = afo_.amplitude();
+  rec.cost = r;
+  rec.mode = static_cast<std::uint32_t>(mode_);
+  rec.safety = static_cast<std::uint32_t>(st);
+  rec.cycle = static_cast<std::uint32_t>(cycle_);
+  rec.policy_id = policy_id_;
+}
+
+}  // namespace exo::strategy

@@ -1,0 +1,259 @@
+#include "exo/strategy/learner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+namespace exo::strategy {
+
+namespace {
+constexpr std::size_t kScreenSamples = 200;  // phases at which a decoded rollout is checked
+}
+
+const char* to_string(LearnerPhase p) {
+  switch (p) {
+    case LearnerPhase::kExtract: return "extract";
+    case LearnerPhase::kLearning: return "learning";
+    case LearnerPhase::kAssist: return "assist";
+  }
+  return "?";
+}
+
+Learner::Learner(const LearnerConfig& cfg, const exo::learning::Model& model, Channels& ch)
+    : cfg_(cfg), model_(model), ch_(ch), dmp_(cfg.dmp), rng_(cfg.seed) {
+  const std::size_t n_w = dmp_.n_basis();
+  switch (cfg.protocol.space) {
+    case SearchSpace::kAutoencoder: map_ = &model.autoencoder(); break;
+    case SearchSpace::kPca: map_ = &model.pca(); break;
+    case SearchSpace::kFull:
+    case SearchSpace::kNone: map_ = nullptr; break;
+  }
+  if (map_ != nullptr) {
+    dim_ = map_->latent_dim();
+    lo_.assign(map_->latent_lo().begin(), map_->latent_lo().end());
+    hi_.assign(map_->latent_hi().begin(), map_->latent_hi().end());
+  } else {
+    // Full space: the box of DMP weights seen in the (augmented) training data.
+    dim_ = n_w;
+    const auto& Y = model.dataset_weights();
+    lo_.resize(n_w);
+    hi_.resize(n_w);
+    for (std::size_t i = 0; i < n_w; ++i) {
+      lo_[i] = Y.col(static_cast<Eigen::Index>(i)).minCoeff();
+      hi_[i] = Y.col(static_cast<Eigen::Index>(i)).maxCoeff();
+    }
+  }
+  cycles_.reserve(4096);
+}
+
+exo::primitives::DmpPolicy Learner::policy_from(std::span<const double> x) const {
+  exo::primitives::DmpPolicy p{};
+  const std::size_t n_w = dmp_.n_basis();
+  if (map_ != nullptr) {
+    std::vector<double> w(n_w);
+    map_->decode(x, w);
+    std::copy(w.begin(), w.end(), p.w.begin());
+  } else {
+    std::copy(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n_w), p.w.begin());
+  }
+  p.goal = feat_offset_;
+  p.amplitude = 1.0;
+  return p;
+}
+
+bool Learner::screen(const exo::primitives::DmpPolicy& p) const {
+  std::vector<double> y(kScreenSamples), yd(kScreenSamples);
+  const double omega = 2.0 * std::numbers::pi * feat_freq_;
+  dmp_.rollout(p, omega, y, yd);
+  const auto& s = cfg_.safety;
+  for (std::size_t i = 0; i < kScreenSamples; ++i) {
+    if (!std::isfinite(y[i]) || !std::isfinite(yd[i])) return false;
+    if (!exo::core::within_envelope(s, y[i], yd[i], 0.0)) return false;
+    if (!baseline_y_.empty() &&
+        std::abs(y[i] - baseline_y_[i]) > cfg_.protocol.max_rollout_deviation_rad) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void Learner::publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id) {
+  PolicyMsg msg;
+  msg.policy = p;
+  msg.id = id;
+  msg.mode = m;
+  // The ring holds a whole batch; a full ring means the RT side stopped consuming (fault): drop.
+  (void)ch_.policies.try_push(msg);
+}
+
+void Learner::run_once() {
+  CycleReport r;
+  while (ch_.reports.try_pop(r)) {
+    on_report(r);
+    heartbeat_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void Learner::on_report(const CycleReport& r) {
+  cycles_.push_back({r, phase_});
+  switch (phase_) {
+    case LearnerPhase::kExtract: {
+      if (r.valid && r.afo_locked) {
+        // Running mean of the features over the lock window.
+        const double n = static_cast<double>(locked_cycles_);
+        feat_amp_ = (feat_amp_ * n + r.amp_rad) / (n + 1.0);
+        feat_freq_ = (feat_freq_ * n + r.freq_hz) / (n + 1.0);
+        feat_offset_ = (feat_offset_ * n + r.offset_rad) / (n + 1.0);
+        ++locked_cycles_;
+      } else {
+        locked_cycles_ = 0;
+        feat_amp_ = feat_freq_ = feat_offset_ = 0.0;
+      }
+      if (locked_cycles_ >= cfg_.protocol.lock_cycles) start_learning(r);
+      break;
+    }
+    case LearnerPhase::kLearning: {
+      const auto it = std::find(batch_ids_.begin(), batch_ids_.end(), r.policy_id);
+      if (it == batch_ids_.end() || r.mode != Mode::kRollout) break;  // not one of ours
+      const auto k = static_cast<std::size_t>(it - batch_ids_.begin());
+      if (batch_done_[k]) break;  // the RT side reran the last rollout while we updated
+      if (!r.valid) {
+        // A disturbed cycle says nothing about the policy: run the same sample again.
+        batch_ids_[k] = next_id_++;
+        publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k]);
+        break;
+      }
+      batch_bins_[k].assign(r.bins.begin(), r.bins.begin() + r.n_bins);
+      batch_cost_[k] = r.cost;
+      batch_done_[k] = true;
+      ++stats_.rollouts_run;
+      if (r.max_abs_force_n > cfg_.safety.max_interaction_force_n) ++stats_.rollouts_unsafe_run;
+      if (std::all_of(batch_done_.begin(), batch_done_.end(), [](bool b) { return b; })) {
+        finish_batch(r.cycle);
+      }
+      break;
+    }
+    case LearnerPhase::kAssist: {
+      if (r.mode != Mode::kAssist) break;
+      const bool diverging = r.valid && r.cost > cfg_.protocol.divergence_factor * cfg_.cost.eta;
+      divergent_ = diverging ? divergent_ + 1 : 0;
+      const bool gait_changed =
+          r.afo_locked && feat_freq_ > 0.0 && feat_amp_ > 0.0 &&
+          (std::abs(r.freq_hz - feat_freq_) / feat_freq_ > cfg_.protocol.feature_change_freq ||
+           std::abs(r.amp_rad - feat_amp_) / feat_amp_ > cfg_.protocol.feature_change_amp);
+      if (divergent_ >= cfg_.protocol.divergence_cycles || gait_changed) {
+        // Relearn (paper §IV-B): back to zero-force mode, re-extract the gait features.
+        ++stats_.relearn_events;
+        divergent_ = 0;
+        locked_cycles_ = 0;
+        feat_amp_ = feat_freq_ = feat_offset_ = 0.0;
+        phase_ = LearnerPhase::kExtract;
+        stats_.converged = false;
+        publish(mean_policy_, Mode::kTransparent, next_id_++);
+      }
+      break;
+    }
+  }
+}
+
+void Learner::start_learning(const CycleReport& r) {
+  episode_start_cycle_ = r.cycle + 1 - cfg_.protocol.lock_cycles;
+  query_amp_ = feat_amp_;
+  query_freq_ = feat_freq_;
+  // GPR initial estimate from the gait features q = (A, f).
+  const std::size_t n_w = dmp_.n_basis();
+  std::vector<double> w(n_w);
+  const double q[2] = {query_amp_, query_freq_};
+  (void)model_.gpr().predict(q, w);
+  exo::primitives::DmpPolicy est{};
+  std::copy(w.begin(), w.end(), est.w.begin());
+  est.goal = feat_offset_;
+  baseline_y_.assign(kScreenSamples, 0.0);
+  {
+    std::vector<double> yd(kScreenSamples);
+    dmp_.rollout(est, 2.0 * std::numbers::pi * feat_freq_, baseline_y_, yd);
+  }
+  mean_policy_ = est;
+  if (cfg_.protocol.space == SearchSpace::kNone) {
+    enter_assist(r.cycle, true);
+    return;
+  }
+  std::vector<double> x0(dim_);
+  if (map_ != nullptr) {
+    map_->encode(w, x0);
+  } else {
+    x0 = w;
+  }
+  for (std::size_t i = 0; i < dim_; ++i) x0[i] = std::clamp(x0[i], lo_[i], hi_[i]);
+  pi2_ = std::make_unique<exo::learning::Pi2Cma>(cfg_.pi2, x0, lo_, hi_);
+  phase_ = LearnerPhase::kLearning;
+  start_batch();
+}
+
+void Learner::start_batch() {
+  const std::size_t K = cfg_.pi2.rollouts;
+  batch_x_.assign(K, std::vector<double>(dim_));
+  batch_ids_.assign(K, 0);
+  batch_bins_.assign(K, {});
+  batch_cost_.assign(K, 0.0);
+  batch_done_.assign(K, false);
+  for (std::size_t k = 0; k < K; ++k) {
+    bool ok = false;
+    for (std::uint32_t attempt = 0; attempt <= cfg_.protocol.max_resample && !ok; ++attempt) {
+      pi2_->sample(rng_, batch_x_[k]);  // clipped to the trained latent bounds
+      ok = screen(policy_from(batch_x_[k]));
+      if (!ok) ++stats_.rollouts_rejected;
+    }
+    if (!ok) {  // nothing safe nearby: rerun the mean, which passed before
+      const auto& m = pi2_->mean();
+      std::copy(m.data(), m.data() + dim_, batch_x_[k].begin());
+    }
+    batch_ids_[k] = next_id_++;
+    publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k]);
+  }
+}
+
+void Learner::finish_batch(std::uint64_t cycle) {
+  const std::size_t K = batch_x_.size();
+  const auto B = static_cast<Eigen::Index>(batch_bins_[0].size());
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(K), static_cast<Eigen::Index>(dim_));
+  Eigen::MatrixXd C(static_cast<Eigen::Index>(K), B);
+  for (std::size_t k = 0; k < K; ++k) {
+    for (std::size_t d = 0; d < dim_; ++d) {
+      X(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(d)) = batch_x_[k][d];
+    }
+    for (Eigen::Index b = 0; b < B; ++b) {
+      C(static_cast<Eigen::Index>(k), b) = batch_bins_[k][static_cast<std::size_t>(b)];
+    }
+  }
+  pi2_->update(X, C);
+  ++stats_.updates;
+  UpdateLog u;
+  u.update = stats_.updates;
+  u.cycle = cycle;
+  u.batch_cost = std::accumulate(batch_cost_.begin(), batch_cost_.end(), 0.0) /
+                 static_cast<double>(K);
+  u.best_cost = *std::min_element(batch_cost_.begin(), batch_cost_.end());
+  u.mean.assign(pi2_->mean().data(), pi2_->mean().data() + dim_);
+  updates_.push_back(u);
+  mean_policy_ = policy_from(u.mean);
+  if (u.batch_cost < cfg_.cost.eta) {
+    enter_assist(cycle, true);
+  } else if (stats_.updates >= cfg_.protocol.max_updates) {
+    enter_assist(cycle, false);  // report honestly: not converged, assist with the best mean
+  } else {
+    start_batch();
+  }
+}
+
+void Learner::enter_assist(std::uint64_t cycle, bool converged) {
+  stats_.converged = converged;
+  stats_.converged_at_cycle = cycle + 1;
+  stats_.cycles_to_converge = cycle + 1 - episode_start_cycle_;
+  phase_ = LearnerPhase::kAssist;
+  divergent_ = 0;
+  publish(mean_policy_, Mode::kAssist, next_id_++);
+}
+
+}  // namespace exo::strategy

@@ -1,0 +1,63 @@
+#include "exo/strategy/protocol_params.hpp"
+
+namespace exo::strategy {
+namespace {
+using exo::cfg::Int;
+using exo::cfg::Num;
+using exo::cfg::Str;
+constexpr Str kSpace{"search_space", "autoencoder", "parameter space PI²-CMA explores",
+                     "autoencoder|pca|full|none", "paper §II (autoencoder); others for ablation"};
+constexpr Str kLaw{"assist_law", "tde_cfontsm", "low-level law in ASSIST", "tde_cfontsm|sac",
+                   "paper §II-D (TDE-CFONTSM); SAC = Kazerooni 2005 baseline"};
+constexpr Int kLock{"lock_cycles", "cycles", 1, 20, 3,
+                    "AFO lock cycles before the gait features are used"};
+constexpr Int kMaxUpd{"max_updates", "updates", 1, 1000, 80, "PI²-CMA updates before giving up"};
+constexpr Num kDivF{"divergence_factor", "-", 1.0, 1000.0, 3.0,
+                    "ASSIST cycle cost above divergence_factor·eta counts as divergent"};
+constexpr Int kDivCyc{"divergence_cycles", "cycles", 1, 50, 3,
+                      "consecutive divergent cycles that trigger relearning"};
+constexpr Num kFeatF{"feature_change_freq", "-", 0.01, 1.0, 0.15,
+                     "relative gait-frequency change that triggers relearning"};
+constexpr Num kFeatA{"feature_change_amp", "-", 0.01, 2.0, 0.35,
+                     "relative gait-amplitude change that triggers relearning"};
+constexpr Num kDev{"max_rollout_deviation_rad", "rad", 0.01, 1.5, 0.35,
+                   "safe exploration: max |θd(rollout) − θd(GPR estimate)| over a cycle"};
+constexpr Int kResample{"max_resample", "-", 0, 1000, 20,
+                        "redraws of an unsafe rollout before the mean is used instead"};
+constexpr Int kSwitch{"policy_switch_delay_ticks", "ticks", 0, 1000, 20,
+                      "ticks after the cycle boundary at which the next policy is taken"};
+}  // namespace
+
+ProtocolParams load_protocol(exo::cfg::Section& s) {
+  ProtocolParams p;
+  const auto space = s.get(kSpace);
+  p.space = space == "pca"    ? SearchSpace::kPca
+            : space == "full" ? SearchSpace::kFull
+            : space == "none" ? SearchSpace::kNone
+                              : SearchSpace::kAutoencoder;
+  p.law = s.get(kLaw) == "sac" ? AssistLaw::kSac : AssistLaw::kTdeCfontsm;
+  p.lock_cycles = static_cast<std::uint32_t>(s.get(kLock));
+  p.max_updates = static_cast<std::uint32_t>(s.get(kMaxUpd));
+  p.divergence_factor = s.get(kDivF);
+  p.divergence_cycles = static_cast<std::uint32_t>(s.get(kDivCyc));
+  p.feature_change_freq = s.get(kFeatF);
+  p.feature_change_amp = s.get(kFeatA);
+  p.max_rollout_deviation_rad = s.get(kDev);
+  p.max_resample = static_cast<std::uint32_t>(s.get(kResample));
+  p.policy_switch_delay_ticks = static_cast<std::uint32_t>(s.get(kSwitch));
+  s.finish();
+  return p;
+}
+
+const char* to_string(SearchSpace s) {
+  switch (s) {
+    case SearchSpace::kAutoencoder: return "autoencoder";
+    case SearchSpace::kPca: return "pca";
+    case SearchSpace::kFull: return "full";
+    case SearchSpace::kNone: return "none";
+  }
+  return "?";
+}
+const char* to_string(AssistLaw l) { return l == AssistLaw::kSac ? "sac" : "tde_cfontsm"; }
+
+}  // namespace exo::strategy
