@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Builds every libFuzzer target (clang, -fsanitize=fuzzer,address,undefined) in build/fuzz and
+# runs each for a fixed time. Targets are discovered from the build system: every target named
+# fuzz_* (declared with exo_add_fuzzer in tests/fuzz/*.cmake, whoever wrote it).
+#
+# Usage: ci/fuzz.sh [seconds per target, default 30] [target-name-regex, default .]
+#   EXO_FUZZ_JOBS   build parallelism (default 2)
+# Seed corpus: tests/fuzz/corpus/<name without fuzz_>/ (or its longest '_' prefix that exists);
+# new inputs go to build/fuzz/corpus/<name>/, crashes to build/fuzz/artifacts/<name>/.
+# Exit status: non-zero if any target crashed or failed to build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SECS="${1:-30}"
+FILTER="${2:-.}"
+JOBS="${EXO_FUZZ_JOBS:-2}"
+B=build/fuzz
+
+cmake -S . -B "$B" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DEXO_BUILD_FUZZ=ON -DEXO_SANITIZE=address,undefined \
+  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link" -DCMAKE_C_FLAGS="-fsanitize=fuzzer-no-link" \
+  -DEXO_BUILD_BENCH=OFF >"$B.configure.log" 2>&1 || { cat "$B.configure.log"; exit 1; }
+
+mapfile -t targets < <(ninja -C "$B" -t targets all | sed -n 's/^\(fuzz_[A-Za-z0-9_]*\): .*/\1/p' |
+                       sort -u | grep -E "$FILTER" || true)
+if [ "${#targets[@]}" -eq 0 ]; then
+  echo "no fuzz_* targets found" >&2
+  exit 1
+fi
+echo "fuzz targets: ${targets[*]}"
+
+status=0
+declare -a summary
+for t in "${targets[@]}"; do
+  if ! cmake --build "$B" --target "$t" -j "$JOBS" >"$B/$t.build.log" 2>&1; then
+    echo "BUILD FAILED: $t (see $B/$t.build.log)"; tail -20 "$B/$t.build.log"
+    summary+=("$t: build failed"); status=1; continue
+  fi
+  exe=$(find "$B" -type f -name "$t" -perm -u+x | head -1)
+  name=${t#fuzz_}
+  seed=""
+  probe=$name
+  while [ -n "$probe" ]; do
+    if [ -d "tests/fuzz/corpus/$probe" ]; then seed="tests/fuzz/corpus/$probe"; break; fi
+    [[ "$probe" == *_* ]] || break
+    probe=${probe%_*}
+  done
+  work="$B/corpus/$t"; art="$B/artifacts/$t"
+  mkdir -p "$work" "$art"
+  echo "== $t for ${SECS}s (seed: ${seed:-none})"
+  # -rss_limit_mb guards against memory blowups; -max_len covers the largest real config file.
+  if "$exe" "$work" ${seed:+"$seed"} -max_total_time="$SECS" -max_len=16384 -rss_limit_mb=2048 \
+      -timeout=10 -print_final_stats=1 -artifact_prefix="$art/" >"$B/$t.fuzz.log" 2>&1; then
+    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$B/$t.fuzz.log")
+    cov=$(grep -o 'cov: [0-9]*' "$B/$t.fuzz.log" | tail -1)
+    summary+=("$t: ok, ${runs:-?} runs, ${cov:-cov ?}, corpus $(ls "$work" | wc -l) files")
+  else
+    echo "CRASH in $t:"; grep -E "ERROR|SUMMARY|Test unit written|==[0-9]+==" "$B/$t.fuzz.log" | head -20
+    summary+=("$t: CRASH (artifacts in $art, log $B/$t.fuzz.log)"); status=1
+  fi
+done
+echo "---- fuzz summary (${SECS}s per target)"
+printf '%s\n' "${summary[@]}"
+exit $status

@@ -1,0 +1,162 @@
+// [safety] loader: every key declared once with unit, range, default and source.
+#include <stdexcept>
+#include <string>
+
+#include "exo/core/config.hpp"
+#include "exo/core/safety_limits.hpp"
+
+namespace exo::core {
+
+namespace {
+using exo::cfg::Int;
+using exo::cfg::Num;
+using exo::cfg::Str;
+
+constexpr Num kJointMin{"joint_min_rad",
+                        "rad",
+                        -1.0,
+                        0.5,
+                        -0.0873,
+                        "lowest allowed joint angle (knee: -5 deg hyperextension margin)",
+                        "design default; knee ROM 0..140 deg (Winter 2009)"};
+constexpr Num kJointMax{"joint_max_rad",
+                        "rad",
+                        0.1,
+                        2.6,
+                        1.9199,
+                        "highest allowed joint angle (knee: 110 deg flexion)",
+                        "design default; knee ROM 0..140 deg (Winter 2009)"};
+constexpr Num kVelMax{"velocity_max_rad_s",
+                      "rad/s",
+                      0.1,
+                      20.0,
+                      6.0,
+                      "largest allowed |joint velocity|",
+                      "design default; walking knee peaks ~5-6 rad/s (Fukuchi 2018 data)"};
+constexpr Num kTorqueMax{"torque_max_nm",
+                         "N*m",
+                         0.1,
+                         200.0,
+                         30.0,
+                         "largest allowed |commanded torque| (trip, not clamp)",
+                         "design default; 2.5x max shank gravity torque 11.7 N*m"};
+constexpr Num kMeasTorqueMax{
+    "measured_torque_max_nm", "N*m", 0.1, 300.0, 40.0, "largest allowed |measured joint torque|",
+    "design default"};
+constexpr Num kRateMax{"torque_rate_max_nm_s",
+                       "N*m/s",
+                       1.0,
+                       1.0e5,
+                       2000.0,
+                       "largest allowed |d tau_cmd / dt| between ticks",
+                       "design default (2 N*m per 1 ms tick)"};
+constexpr Num kForceMax{"interaction_force_max_n",
+                        "N",
+                        1.0,
+                        1000.0,
+                        40.0,
+                        "largest allowed |cuff interaction force|",
+                        "design default; paper keeps |F_int| <= 2 N in normal use (Fig. 10, 14)"};
+constexpr Int kStale{"stale_ticks_max",
+                     "ticks",
+                     0,
+                     100,
+                     3,
+                     "consecutive stale ticks tolerated per joint/cuff channel",
+                     "design default"};
+constexpr Int kOvWindow{"overrun_window_ticks",
+                        "ticks",
+                        1,
+                        1000000,
+                        1000,
+                        "sliding window for the overrun budget",
+                        "design default (1 s at 1 kHz)"};
+constexpr Int kOvMax{
+    "overruns_max_per_window", "count", 0,
+    kMaxOverrunsPerWindow,     5,       "overrun ticks tolerated per window (the next one trips)",
+    "design default"};
+constexpr Int kHbTimeout{"learner_heartbeat_timeout_ticks",
+                         "ticks",
+                         1,
+                         600000,
+                         2000,
+                         "learner silence (ZERO_FORCE only) before the stall advisory",
+                         "design default (2 s; one PI2 update takes < 1 s)"};
+constexpr Str kEstop{"estop_source", "any",
+                     "where the status::kEstop bit is read: frame, hal, or any", "frame|hal|any"};
+constexpr Num kRamp{"ramp_time_s",
+                    "s",
+                    0.0,
+                    kMaxRampTimeS,
+                    0.005,
+                    "time from detection to zero torque and drive disabled (0 = cut at once)",
+                    "design default; issue 6 requires <= 10 ms"};
+
+EstopSource parse_estop(const std::string& s) {
+  if (s == "frame") return EstopSource::kFrame;
+  if (s == "hal") return EstopSource::kHal;
+  return EstopSource::kAny;
+}
+
+[[noreturn]] void bad(const char* field, const std::string& why) {
+  throw std::invalid_argument(std::string("SafetyLimits.") + field + ": " + why);
+}
+}  // namespace
+
+void SafetyLimits::validate() const {
+  auto pos = [](double v) { return finite(v) && v > 0.0; };
+  if (!finite(joint_min_rad) || !finite(joint_max_rad) || !(joint_min_rad < joint_max_rad)) {
+    bad("joint_min_rad", "must be finite and below joint_max_rad");
+  }
+  if (!pos(velocity_max_rad_s)) bad("velocity_max_rad_s", "must be > 0");
+  if (!pos(torque_max_nm)) bad("torque_max_nm", "must be > 0");
+  if (!pos(measured_torque_max_nm)) bad("measured_torque_max_nm", "must be > 0");
+  if (!pos(torque_rate_max_nm_s)) bad("torque_rate_max_nm_s", "must be > 0");
+  if (!pos(interaction_force_max_n)) bad("interaction_force_max_n", "must be > 0");
+  if (overrun_window_ticks == 0) bad("overrun_window_ticks", "must be >= 1");
+  if (overruns_max_per_window > kMaxOverrunsPerWindow) {
+    bad("overruns_max_per_window", "must be <= " + std::to_string(kMaxOverrunsPerWindow));
+  }
+  if (learner_heartbeat_timeout_ticks == 0) bad("learner_heartbeat_timeout_ticks", "must be >= 1");
+  if (!finite(ramp_time_s) || ramp_time_s < 0.0 || ramp_time_s > kMaxRampTimeS) {
+    bad("ramp_time_s", "must be in [0, 0.010] s");
+  }
+}
+
+SafetyLimits load_safety(exo::cfg::Section& s) {
+  SafetyLimits l;
+  l.joint_min_rad = s.get(kJointMin);
+  l.joint_max_rad = s.get(kJointMax);
+  l.velocity_max_rad_s = s.get(kVelMax);
+  l.torque_max_nm = s.get(kTorqueMax);
+  l.measured_torque_max_nm = s.get(kMeasTorqueMax);
+  l.torque_rate_max_nm_s = s.get(kRateMax);
+  l.interaction_force_max_n = s.get(kForceMax);
+  l.stale_ticks_max = static_cast<std::uint32_t>(s.get(kStale));
+  l.overrun_window_ticks = static_cast<std::uint32_t>(s.get(kOvWindow));
+  l.overruns_max_per_window = static_cast<std::uint32_t>(s.get(kOvMax));
+  l.learner_heartbeat_timeout_ticks = static_cast<std::uint32_t>(s.get(kHbTimeout));
+  l.estop_source = parse_estop(s.get(kEstop));
+  l.ramp_time_s = s.get(kRamp);
+  // Cross-field checks that the per-key ranges cannot express.
+  if (!(l.joint_min_rad < l.joint_max_rad)) {
+    s.fail("joint_max_rad", "must be greater than joint_min_rad");
+  }
+  if (l.measured_torque_max_nm < l.torque_max_nm) {
+    s.fail("measured_torque_max_nm",
+           "must be >= torque_max_nm (a legal command must not trip the measured limit)");
+  }
+  s.finish();
+  return l;
+}
+
+SafetyLimits load_safety_file(const std::filesystem::path& file) {
+  auto doc = exo::cfg::Document::load(file);
+  auto root = doc.root();
+  auto s = root.section("safety", true);
+  SafetyLimits l = load_safety(s);
+  root.finish();
+  return l;
+}
+
+}  // namespace exo::core
