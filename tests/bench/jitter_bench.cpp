@@ -1,0 +1,188 @@
+// exo_bench_jitter: does the executive add anything to what the kernel gives?
+//
+// In one run, alternate slices of (a) our Executive at 1 kHz on the monotonic clock, SCHED_FIFO
+// 80, mlockall, /dev/cpu_dma_latency 0, an empty tick, and (b) `cyclictest -p80 -m -i1000 -l<n>
+// -h20000 -q -t1 --policy=fifo` with the same interval, priority and per-slice sample count. Host
+// noise (the VM being paused, other tenants) then falls on both alike. Both distributions are
+// the same 1 µs-bin wake-up latency histogram (cyclictest's own, parsed), summarised with the
+// same nearest-rank percentiles. The last line of stdout is one JSON object:
+//   {"ours":{min_us,p50_us,p99_us,p999_us,max_us,samples,overruns},"cyclictest":{...},
+//    "ratio_p50":..,"ratio_p99":..,"ratio_p999":..,"ratio_max":..}   (ratio = ours / cyclictest)
+// overruns: ours = the executive's overrun count (tick ended after the next deadline);
+// cyclictest = samples whose latency was >= one interval (a whole period missed), from its
+// histogram.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "exo/core/executive.hpp"
+#include "exo/core/jitter_stats.hpp"
+#include "exo/core/monotonic_clock.hpp"
+
+namespace {
+using namespace exo::core;
+
+struct Empty final : RtTask {
+  void tick(const TickContext&) noexcept override {}
+};
+
+struct SliceResult {
+  bool ok = false;
+  std::uint64_t overruns = 0;
+};
+
+SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, JitterStats& acc) {
+  ExecutiveConfig cfg;
+  cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].priority = prio;
+  cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].cpu = -1;  // cyclictest -t1 is unpinned
+  cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].rate_hz =
+      1e9 / static_cast<double>(interval_ns);
+  cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].budget_us = 0;
+  cfg.period_ns = interval_ns;
+  MonotonicClock clock;
+  Executive ex(cfg, clock);
+  Empty t;
+  const RunReport rep = ex.run(t, nullptr, loops);
+  acc.merge(rep.latency);
+  return SliceResult{true, rep.overruns};
+}
+
+// Parses `cyclictest -h<N> -q -t1` output: "<us> <count>" rows, then "# Max Latencies: <us>",
+// "# Min Latencies: <us>", "# Histogram Overflows: <n>".
+SliceResult run_cyclictest(const std::string& exe, std::uint64_t loops, int prio,
+                           std::int64_t interval_ns, JitterStats& acc) {
+  const std::string cmd = exe + " -p" + std::to_string(prio) + " -m -i" +
+                          std::to_string(interval_ns / 1000) + " -l" + std::to_string(loops) +
+                          " -h20000 -q -t1 --policy=fifo 2>/dev/null";
+  std::FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return {};
+  JitterStats slice;
+  double mn = -1, mx = -1;
+  std::uint64_t overflows = 0;
+  char line[512];
+  while (std::fgets(line, sizeof line, p) != nullptr) {
+    unsigned long long us = 0, count = 0;
+    double v = 0;
+    if (line[0] != '#' && std::sscanf(line, "%llu %llu", &us, &count) == 2) {
+      slice.add_bin(us, count);
+    } else if (std::sscanf(line, "# Max Latencies: %lf", &v) == 1) {
+      mx = v;
+    } else if (std::sscanf(line, "# Min Latencies: %lf", &v) == 1) {
+      mn = v;
+    } else if (std::sscanf(line, "# Histogram Overflows: %llu", &count) == 1) {
+      overflows = count;
+    }
+  }
+  const int rc = pclose(p);
+  if (rc != 0 || mx < 0) return {};
+  // Overflowed samples (>= 20 ms) are beyond the bins; they count at the maximum latency.
+  slice.add_bin(JitterStats::kBins, overflows);
+  slice.set_extremes_us(mn, mx);
+  acc.merge(slice);
+  SliceResult r;
+  r.ok = true;
+  r.overruns = slice.count_at_least_us(static_cast<std::uint64_t>(interval_ns / 1000));
+  return r;
+}
+
+std::string dist_json(const JitterStats& s, std::uint64_t overruns) {
+  return "{" + s.json_fields() + ",\"overruns\":" + std::to_string(overruns) + "}";
+}
+
+std::string ratio(double a, double b) {
+  if (!(b > 0)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", a / b);
+  return buf;
+}
+
+void print_distribution(const char* name, const JitterStats& s) {
+  static constexpr std::uint64_t edges[] = {10,  20,  30,   50,   75,   100,
+                                            200, 500, 1000, 2000, 5000, 20000};
+  std::printf("%-11s", name);
+  std::uint64_t lo = 0;
+  for (std::uint64_t hi : edges) {
+    const std::uint64_t n = s.count_at_least_us(lo) - s.count_at_least_us(hi);
+    std::printf(" %7.3f%%", 100.0 * static_cast<double>(n) /
+                                static_cast<double>(std::max<std::uint64_t>(s.samples(), 1)));
+    lo = hi;
+  }
+  std::printf(" %7.3f%%\n", 100.0 * static_cast<double>(s.count_at_least_us(lo)) /
+                                static_cast<double>(std::max<std::uint64_t>(s.samples(), 1)));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Executive wake-up latency vs cyclictest, interleaved"};
+  double seconds = 20;
+  int slices = 10;
+  int prio = 80;
+  int interval_us = 1000;
+  std::string exe = "cyclictest";
+  app.add_option("--seconds", seconds, "total measuring time (half ours, half cyclictest)")
+      ->check(CLI::Range(1.0, 36000.0));
+  app.add_option("--slices", slices, "number of alternating slices (even)")
+      ->check(CLI::Range(2, 1000));
+  app.add_option("--priority", prio, "SCHED_FIFO priority of both")->check(CLI::Range(1, 99));
+  app.add_option("--interval-us", interval_us, "period of both")->check(CLI::Range(100, 100000));
+  app.add_option("--cyclictest", exe, "cyclictest executable");
+  CLI11_PARSE(app, argc, argv);
+  if (slices % 2 != 0) ++slices;
+
+  const std::int64_t interval_ns = static_cast<std::int64_t>(interval_us) * 1000;
+  const auto loops = static_cast<std::uint64_t>(seconds * 1e6 / interval_us / slices);
+  if (std::system(("command -v " + exe + " >/dev/null 2>&1").c_str()) != 0) {
+    std::fprintf(stderr, "exo_bench_jitter: %s not found (install rt-tests)\n", exe.c_str());
+    return 2;
+  }
+  std::printf("# %d slices of %llu loops at %d us, SCHED_FIFO %d; ours and cyclictest alternate\n",
+              slices, static_cast<unsigned long long>(loops), interval_us, prio);
+
+  JitterStats ours, cyc;
+  std::uint64_t ours_over = 0, cyc_over = 0;
+  for (int s = 0; s < slices; ++s) {
+    // Alternate which one goes first in each pair, so neither always follows the other.
+    const bool ours_turn = ((s / 2) % 2 == 0) ? (s % 2 == 0) : (s % 2 == 1);
+    JitterStats slice;
+    SliceResult r = ours_turn ? run_ours(loops, prio, interval_ns, slice)
+                              : run_cyclictest(exe, loops, prio, interval_ns, slice);
+    if (!r.ok) {
+      std::fprintf(stderr, "exo_bench_jitter: %s slice failed\n",
+                   ours_turn ? "executive" : exe.c_str());
+      return 1;
+    }
+    (ours_turn ? ours : cyc).merge(slice);
+    (ours_turn ? ours_over : cyc_over) += r.overruns;
+    std::printf("slice %2d %-10s %s  overruns %llu\n", s, ours_turn ? "ours" : "cyclictest",
+                slice.line().c_str(), static_cast<unsigned long long>(r.overruns));
+    std::fflush(stdout);
+  }
+
+  std::printf("\nwake-up latency distribution (share of samples per bin, us):\n");
+  std::printf("%-11s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n", "", "<10", "<20",
+              "<30", "<50", "<75", "<100", "<200", "<500", "<1000", "<2000", "<5000", "<20000",
+              ">=20000");
+  print_distribution("ours", ours);
+  print_distribution("cyclictest", cyc);
+  std::printf("\nours:       %s  overruns %llu (>= 1 period late: %llu)\n", ours.line().c_str(),
+              static_cast<unsigned long long>(ours_over),
+              static_cast<unsigned long long>(
+                  ours.count_at_least_us(static_cast<std::uint64_t>(interval_us))));
+  std::printf("cyclictest: %s  overruns %llu\n", cyc.line().c_str(),
+              static_cast<unsigned long long>(cyc_over));
+  const JitterSummary a = ours.summary(), b = cyc.summary();
+  std::printf("ratio ours/cyclictest: p50 %s  p99 %s  p99.9 %s  max %s\n",
+              ratio(a.p50_us, b.p50_us).c_str(), ratio(a.p99_us, b.p99_us).c_str(),
+              ratio(a.p999_us, b.p999_us).c_str(), ratio(a.max_us, b.max_us).c_str());
+  std::printf(
+      "{\"ours\":%s,\"cyclictest\":%s,\"ratio_p50\":%s,\"ratio_p99\":%s,\"ratio_p999\":%s,"
+      "\"ratio_max\":%s}\n",
+      dist_json(ours, ours_over).c_str(), dist_json(cyc, cyc_over).c_str(),
+      ratio(a.p50_us, b.p50_us).c_str(), ratio(a.p99_us, b.p99_us).c_str(),
+      ratio(a.p999_us, b.p999_us).c_str(), ratio(a.max_us, b.max_us).c_str());
+  return 0;
+}
