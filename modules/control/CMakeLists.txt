@@ -1,0 +1,7 @@
+# exo_control: fractional-order operators (Grünwald–Letnikov), signal filters, the TDE-CFONTSM
+# low-level controller (paper ref [11]) and the SAC baseline (Kazerooni 2005).
+# Pure computation: no I/O, no threads, no clocks; nothing allocates after construction.
+file(GLOB EXO_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(exo_control STATIC ${EXO_CONTROL_SOURCES})
+target_include_directories(exo_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(exo_control PUBLIC exo_core exo_options)
