@@ -1,0 +1,15 @@
+// `exo params` entries for config/gait.toml [afo] and config/dmp.toml [dmp].
+#include "exo/gait/afo_params.hpp"
+#include "exo/primitives/dmp_params.hpp"
+#include "param_registry.hpp"
+
+namespace {
+const exo::app::ParamRegistrar reg_gait{"config/gait.toml", [](exo::cfg::Section& root) {
+                                          auto s = root.section("afo");
+                                          (void)exo::gait::load_afo(s);
+                                        }};
+const exo::app::ParamRegistrar reg_dmp{"config/dmp.toml", [](exo::cfg::Section& root) {
+                                         auto s = root.section("dmp");
+                                         (void)exo::primitives::load_dmp(s);
+                                       }};
+}  // namespace
