@@ -1,0 +1,87 @@
+// exo::hal::SpexHal — the SPEX board backend: each configured joint is a CiA 402 drive on one
+// CAN bus (cyclic synchronous torque, SYNC at the control rate), its encoder gives θe/θ̇e, its
+// torque actual value gives the joint torque, and the cuff force comes from the drive's analog
+// input (or is absent). Units are converted at this edge only (config/spex.toml).
+//
+// Threads: start()/stop() on the main thread before/after the loop; read()/write()/enable()/
+// safe_stop() on the RT thread only. RT methods MUST NOT allocate, block or throw.
+//
+// Torque is applied only when every drive is in "operation enabled", its process data is fresher
+// than fresh_ms and within range, no fault is latched, and the command mode is kTorque;
+// otherwise zero torque is sent.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string>
+
+#include "exo/hal/can_bus.hpp"
+#include "exo/hal/hal.hpp"
+#include "exo/hal/spex_drive_link.hpp"
+#include "exo/hal/spex_fault.hpp"
+#include "exo/hal/spex_params.hpp"
+#include "exo/hal/time_source.hpp"
+
+namespace exo::hal {
+
+class SpexHal final : public Hal, private SpexFaultSink {
+ public:
+  static constexpr std::size_t kMaxFaults = 64;
+
+  SpexHal(SpexParams p, CanBus& bus, TimeSource& time);
+
+  bool start() override;
+  HalStatus read(SensorFrame& frame) noexcept override;
+  HalStatus write(const CommandFrame& cmd) noexcept override;
+  HalStatus enable() noexcept override;
+  bool enabled() const noexcept override;
+  void safe_stop() noexcept override;
+  void stop() override;
+  std::uint32_t n_joints() const noexcept override {
+    return static_cast<std::uint32_t>(p_.joints.size());
+  }
+  std::string_view name() const noexcept override { return "spex"; }
+  std::string_view last_error() const noexcept override { return err_.data(); }
+
+  // Diagnostics (any thread after the loop, or the RT thread).
+  bool faulted() const noexcept { return faulted_; }
+  std::span<const SpexFault> faults() const noexcept { return {faults_.data(), n_faults_}; }
+  const SpexDriveLink& drive(std::size_t j) const noexcept { return drives_[j]; }
+  const SpexParams& params() const noexcept { return p_; }
+  std::uint64_t rx_frames() const noexcept { return rx_total_; }
+
+  // Unit conversions (public for tests and docs).
+  double angle_rad(std::size_t j, std::int64_t counts) const noexcept;
+  double velocity_rad_s(std::size_t j, std::int64_t units) const noexcept;
+  double torque_nm(std::size_t j, std::int64_t permille) const noexcept;
+  std::int64_t torque_permille(std::size_t j, double joint_nm) const noexcept;
+  double force_n(std::size_t j, std::int64_t mv) const noexcept;
+
+ private:
+  void raise(SpexFaultKind k, std::uint8_t node, std::uint32_t code,
+             std::int64_t t_ns) noexcept override;
+  void set_error(const char* fmt, ...) noexcept;
+  void poll_bus(std::int64_t now) noexcept;
+  bool sample_ok(std::size_t j, std::int64_t now) const noexcept;
+
+  SpexParams p_;
+  CanBus& bus_;
+  TimeSource& time_;
+  std::array<SpexDriveLink, exo::kMaxJoints> drives_{};
+  std::array<CanFrame, 16> rx_{};
+  std::array<SpexFault, kMaxFaults> faults_{};
+  std::size_t n_faults_ = 0;
+  // Bit per SpexFaultKind, slot 0 = bus, j+1 = joint j; cleared by enable().
+  std::array<std::uint32_t, exo::kMaxJoints + 1> active_{};
+  std::array<char, 192> err_{};
+  std::uint32_t bus_level_ = 0;
+  std::uint32_t storm_count_ = 0;
+  std::uint64_t rx_total_ = 0;
+  std::int64_t period_ns_ = 1'000'000;
+  bool started_ = false;
+  bool faulted_ = false;
+  bool enable_requested_ = false;
+  bool sensors_ok_ = false;
+};
+
+}  // namespace exo::hal

@@ -1,0 +1,94 @@
+// Parameters of the SPEX board backend (config/spex.toml): bus, CANopen timing, object
+// dictionary (EPOS4-style defaults; the exact SPEX drive is not public) and, per joint, the
+// drive node, unit conversions and the force-sensor source.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "exo/core/config.hpp"
+#include "exo/hal/canopen/pdo.hpp"
+
+namespace exo::hal {
+
+// One mapped object: where it lives in the drive's dictionary and which PDO carries it.
+struct OdObject {
+  std::uint16_t index = 0;
+  std::uint8_t sub = 0;
+  std::uint8_t bits = 16;
+  bool is_signed = false;
+  std::uint8_t pdo = 1;  // 1 or 2 (TPDO for inputs, RPDO1 for outputs)
+};
+
+struct SpexOd {
+  OdObject controlword{0x6040, 0, 16, false, 1};
+  OdObject target_torque{0x6071, 0, 16, true, 1};
+  OdObject statusword{0x6041, 0, 16, false, 1};
+  OdObject position_actual{0x6064, 0, 32, true, 1};
+  OdObject torque_actual{0x6077, 0, 16, true, 1};
+  OdObject velocity_actual{0x606C, 0, 32, true, 2};
+  OdObject analog_input{0x3160, 1, 16, true, 2};  // EPOS4 analog input 1 voltage [mV]
+  std::uint16_t modes_of_operation = 0x6060;
+  std::uint16_t motor_rated_torque = 0x6076;
+  std::uint16_t heartbeat_producer = 0x1017;
+  std::uint16_t cycle_period = 0x1006;
+  std::uint16_t device_type = 0x1000;
+  std::uint16_t device_name = 0x1008;
+};
+
+struct SpexJoint {
+  std::string name;
+  std::uint8_t node_id = 1;
+  double gear_ratio = 1.0;       // motor rev per joint rev
+  double gear_efficiency = 1.0;  // joint torque = motor torque * ratio * efficiency
+  double torque_constant_nm_a = 0.1;
+  double rated_current_a = 1.0;        // rated torque = kt * I_rated (the permille base)
+  double rated_torque_unit_nm = 1e-6;  // unit of 0x6076 (EPOS4: uNm)
+  double counts_per_rev = 4096.0;      // encoder increments per motor revolution (quadrature)
+  double velocity_unit_rpm = 1.0;      // 0x606C unit in motor rpm
+  int direction = 1;                   // +1 / -1: sign between motor and joint flexion
+  double angle_offset_rad = 0.0;
+  double angle_min_rad = -0.2;
+  double angle_max_rad = 2.2;
+  double max_torque_nm = 30.0;    // joint-side command clamp
+  bool force_from_analog = true;  // force source: drive analog input, else none
+  double force_n_per_mv = 0.1;
+  double force_offset_mv = 0.0;
+  double force_range_n = 400.0;
+
+  double rated_torque_nm() const noexcept { return torque_constant_nm_a * rated_current_a; }
+};
+
+struct SpexParams {
+  std::string interface = "can0";
+  std::size_t rx_budget = 64;     // frames read per tick
+  std::uint32_t storm_ticks = 5;  // consecutive ticks with the budget exhausted -> fault
+  double control_rate_hz = 1000.0;
+  double sdo_timeout_ms = 50.0;
+  double heartbeat_producer_ms = 10.0;
+  double heartbeat_timeout_ms = 35.0;
+  double pdo_timeout_ms = 5.0;
+  double transition_timeout_ms = 200.0;
+  double startup_timeout_ms = 3000.0;
+  double fresh_ms = 3.0;  // a sample older than this is stale for the enable check
+  bool write_rated_torque = true;
+  SpexOd od;
+  std::vector<SpexJoint> joints;
+
+  void validate() const;  // throws exo::cfg::ConfigError
+};
+
+SpexParams load_spex(exo::cfg::Section& root);
+SpexParams load_spex_file(const std::string& path);
+
+// The PDO layouts implied by the object placement (same on master and simulated drive).
+struct PdoLayout {
+  canopen::PdoMapping rpdo1;
+  canopen::PdoMapping tpdo1;
+  canopen::PdoMapping tpdo2;
+};
+PdoLayout make_pdo_layout(const SpexOd& od, std::uint8_t node);
+
+}  // namespace exo::hal

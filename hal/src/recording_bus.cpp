@@ -1,0 +1,51 @@
+#include "exo/hal/recording_bus.hpp"
+
+#include <cstdio>
+
+namespace exo::hal {
+
+RecordingBus::RecordingBus(CanBus& inner, std::size_t capacity, std::string iface)
+    : inner_(inner), iface_(std::move(iface)) {
+  log_.reserve(capacity);
+}
+
+void RecordingBus::record(const CanFrame& f) noexcept {
+  if (log_.size() < log_.capacity()) {
+    log_.push_back(f);  // within reserved capacity: no allocation
+  } else {
+    ++dropped_;
+  }
+}
+
+bool RecordingBus::send(const CanFrame& f) noexcept {
+  const bool ok = inner_.send(f);
+  if (ok) {
+    CanFrame g = f;
+    g.t_ns = tx_time_ns_;
+    record(g);
+  }
+  return ok;
+}
+
+std::size_t RecordingBus::receive(std::span<CanFrame> out) noexcept {
+  const std::size_t n = inner_.receive(out);
+  for (std::size_t i = 0; i < n; ++i) record(out[i]);
+  return n;
+}
+
+bool RecordingBus::write_candump(const std::filesystem::path& file,
+                                 std::int64_t epoch_offset_ns) const {
+  std::FILE* fp = std::fopen(file.c_str(), "w");
+  if (fp == nullptr) return false;
+  char line[128];
+  bool ok = true;
+  for (const CanFrame& f : log_) {
+    CanFrame g = f;
+    g.t_ns += epoch_offset_ns;
+    const std::size_t n = format_candump(line, sizeof line, g, iface_);
+    if (n == 0 || std::fprintf(fp, "%s\n", line) < 0) ok = false;
+  }
+  return std::fclose(fp) == 0 && ok;
+}
+
+}  // namespace exo::hal
