@@ -1,3 +1,4 @@
+#include <cmath>
 #include <string>
 
 #include "exo/primitives/dmp_params.hpp"
@@ -38,6 +39,12 @@ void DmpParams::validate() const {
   if (!(beta_z > 0.0)) bad("beta_z must be > 0");
   if (!(width > 0.0)) bad("width must be > 0");
   if (!(dt_s > 0.0)) bad("dt_s must be > 0");
+  // Between two centres psi of the nearest one is exp(-h (1 - cos(pi/N))); keep it far above
+  // the e^-40 skip threshold of the per-tick evaluation (and above underflow).
+  const double n = static_cast<double>(n_basis);
+  if (width * n * (1.0 - std::cos(3.141592653589793 / n)) > 20.0) {
+    bad("width too large for n_basis: basis functions no longer overlap");
+  }
 }
 
 DmpParams load_dmp(exo::cfg::Section& s) {

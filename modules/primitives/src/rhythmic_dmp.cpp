@@ -11,6 +11,7 @@ namespace exo::primitives {
 namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kLwrEps = 1e-10;  // pydmps regulariser of the LWR denominator
+constexpr double kSkipExponent = -40.0;
 }  // namespace
 
 RhythmicDmp::RhythmicDmp(const DmpParams& p) : p_(p), n_(p.n_basis), h_(0.0) {
@@ -30,11 +31,15 @@ double RhythmicDmp::forcing(const DmpPolicy& policy, double phase_rad) const noe
   double num = 0.0;
   double den = 0.0;
   for (std::size_t i = 0; i < n_; ++i) {
-    const double psi = std::exp(h_ * (cp * cos_c_[i] + sp * sin_c_[i] - 1.0));
+    const double x = h_ * (cp * cos_c_[i] + sp * sin_c_[i] - 1.0);
+    // The nearest centre has x >= h (cos(pi/N) - 1), i.e. psi >~ 0.5 for the defaults;
+    // terms below e^-40 = 4e-18 are under one ulp of den and are skipped (saves most exp calls).
+    if (x < kSkipExponent) continue;
+    const double psi = std::exp(x);
     num += psi * policy.w[i];
     den += psi;
   }
-  return num / den;  // den >= exp(0)-ish term of the nearest centre > 0
+  return den > 0.0 ? num / den : 0.0;  // den >= exp(0)-ish term of the nearest centre > 0
 }
 
 DmpPolicy RhythmicDmp::fit(std::span<const double> cycle_rad) const {
