@@ -1,9 +1,10 @@
 #include "exo/core/config.hpp"
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace exo::cfg {
 
@@ -13,11 +14,100 @@ std::string fmt_num(double v) {
   os << v;
   return os.str();
 }
+
+// toml++ 3.3.0 reaches __builtin_unreachable() (undefined behaviour) when certain non-ASCII code
+// points (e.g. U+00A1..U+0499) appear where it tests for whitespace: outside strings/comments,
+// right after a backslash in a """ string, or after a line-ending backslash (found by
+// tests/fuzz/fuzz_config; upstream marzer/tomlplusplus#190, #295). TOML 1.0 allows non-ASCII
+// only in strings and comments anyway, so reject it elsewhere before toml++ sees the text.
+void reject_unsafe_non_ascii(std::string_view t, const std::string& file) {
+  enum class St { kNormal, kComment, kBasic, kLiteral, kMlBasic, kMlLiteral };
+  St st = St::kNormal;
+  std::size_t line = 1, line_start = 0, i = 0;
+  if (t.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // UTF-8 BOM
+  auto fail = [&](std::size_t at, const char* what) {
+    throw ConfigError(file + ":" + std::to_string(line) + ":" +
+                      std::to_string(at - line_start + 1) + ": " + what);
+  };
+  auto non_ascii = [&](std::size_t k) { return k < t.size() && (t[k] & 0x80) != 0; };
+  auto starts = [&](std::size_t k, std::string_view q) { return t.substr(k, q.size()) == q; };
+  while (i < t.size()) {
+    const char c = t[i];
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+      if (st == St::kComment || st == St::kBasic || st == St::kLiteral) st = St::kNormal;
+      ++i;
+      continue;
+    }
+    switch (st) {
+      case St::kNormal:
+        if (non_ascii(i)) fail(i, "non-ASCII character outside a string or comment");
+        if (c == '#') st = St::kComment;
+        if (starts(i, "\"\"\"")) {
+          st = St::kMlBasic;
+          i += 3;
+          continue;
+        }
+        if (starts(i, "'''")) {
+          st = St::kMlLiteral;
+          i += 3;
+          continue;
+        }
+        if (c == '"') st = St::kBasic;
+        if (c == '\'') st = St::kLiteral;
+        break;
+      case St::kComment:
+        break;
+      case St::kBasic:
+        if (c == '\\' && i + 1 < t.size() && t[i + 1] != '\n')
+          ++i;  // skip the escaped char
+        else if (c == '"')
+          st = St::kNormal;
+        break;
+      case St::kLiteral:
+        if (c == '\'') st = St::kNormal;
+        break;
+      case St::kMlBasic:
+      case St::kMlLiteral: {
+        const char q = st == St::kMlBasic ? '"' : '\'';
+        const std::string_view close = st == St::kMlBasic ? "\"\"\"" : "'''";
+        if (st == St::kMlBasic && c == '\\') {
+          if (non_ascii(i + 1)) fail(i + 1, "non-ASCII character after a backslash");
+          std::size_t k = i + 1;
+          while (k < t.size() && (t[k] == ' ' || t[k] == '\t' || t[k] == '\r' || t[k] == '\n')) {
+            if (t[k] == '\n') {
+              ++line;
+              line_start = k + 1;
+            }
+            ++k;
+          }
+          if (k > i + 1) {
+            if (non_ascii(k)) fail(k, "non-ASCII character after a line-ending backslash");
+            i = k;
+          } else {
+            i += 2;
+          }
+          continue;
+        }
+        if (starts(i, close)) {
+          i += 3;
+          for (int extra = 0; extra < 2 && i < t.size() && t[i] == q; ++extra) ++i;  // """""
+          st = St::kNormal;
+          continue;
+        }
+        break;
+      }
+    }
+    ++i;
+  }
+}
 }  // namespace
 
 void SchemaRecorder::add(SpecRow row) {
   auto same = [&](const SpecRow& r) { return r.key == row.key; };
-  if (std::find_if(rows_.begin(), rows_.end(), same) == rows_.end()) rows_.push_back(std::move(row));
+  if (std::find_if(rows_.begin(), rows_.end(), same) == rows_.end())
+    rows_.push_back(std::move(row));
 }
 
 std::string SchemaRecorder::markdown() const {
@@ -106,8 +196,8 @@ std::int64_t Section::get(const Int& s) {
 
 bool Section::get(const Bool& s) {
   if (rec_ != nullptr) {
-    rec_->add({full(s.key), "bool", "", "true/false", s.def ? "true" : "false",
-               std::string(s.desc), std::string(s.source)});
+    rec_->add({full(s.key), "bool", "", "true/false", s.def ? "true" : "false", std::string(s.desc),
+               std::string(s.source)});
   }
   const toml::node* n = find(s.key);
   if (n == nullptr) return s.def;
@@ -207,8 +297,7 @@ std::vector<Section> Section::sections(std::string_view key) {
                       full(key) + "]]");
   }
   for (std::size_t i = 0; i < arr->size(); ++i) {
-    Section s(owner_, (*arr)[i].as_table(), file_, full(key) + "[" + std::to_string(i) + "]",
-              rec_);
+    Section s(owner_, (*arr)[i].as_table(), file_, full(key) + "[" + std::to_string(i) + "]", rec_);
     children_used_.push_back(s.used_);
     out.push_back(std::move(s));
   }
@@ -238,8 +327,13 @@ void Section::finish() const {
 Document Document::load(const std::filesystem::path& file) {
   Document d;
   d.file_ = file;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file.string() + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  reject_unsafe_non_ascii(text.str(), file.string());
   try {
-    d.table_ = std::make_shared<toml::table>(toml::parse_file(file.string()));
+    d.table_ = std::make_shared<toml::table>(toml::parse(text.str(), file.string()));
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << file.string() << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
@@ -252,6 +346,7 @@ Document Document::load(const std::filesystem::path& file) {
 Document Document::parse(std::string_view text, std::string file_label) {
   Document d;
   d.file_ = file_label;
+  reject_unsafe_non_ascii(text, file_label);
   try {
     d.table_ = std::make_shared<toml::table>(toml::parse(text, file_label));
   } catch (const toml::parse_error& e) {

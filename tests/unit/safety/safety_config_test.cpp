@@ -139,3 +139,43 @@ TEST(SafetyConfig, LoadFileReportsSyntaxErrorsWithLineAndColumn) {
 
 }  // namespace
 }  // namespace exo::core::test
+
+// Regression for the fuzzer finding in toml++ 3.3.0 (UB on some non-ASCII code points where it
+// tests for whitespace): such text is now a ConfigError with file:line:col; non-ASCII inside
+// comments and strings still parses.
+namespace exo::core::test {
+namespace {
+std::string parse_error(const std::string& text) {
+  try {
+    (void)exo::cfg::Document::parse(text, "u.toml");
+  } catch (const exo::cfg::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ConfigUnicode, NonAsciiOutsideStringsIsRejectedWithLineAndColumn) {
+  // The fuzzer's crash input: BOM, a bare key containing U+00E9.
+  EXPECT_NE(parse_error("\xef\xbb\xbfment \xc3\xa9\nramp_time_s = 0.0\n").find("u.toml:1:9:"),
+            std::string::npos);
+  EXPECT_NE(parse_error("a = 1\n\xce\xb8 = 2\n").find("u.toml:2:1:"), std::string::npos);
+  // marzer/tomlplusplus#190: U+00A7 after a line-ending backslash.
+  EXPECT_NE(parse_error("s = \"\"\"\\\n\xc2\xa7\"\"\"\n").find("line-ending backslash"),
+            std::string::npos);
+  EXPECT_NE(parse_error("s = \"\"\"\\\xc2\xa7\"\"\"\n").find("after a backslash"),
+            std::string::npos);
+  EXPECT_FALSE(parse_error("x = 1 \xc2\xa0\n").empty());
+}
+
+TEST(ConfigUnicode, NonAsciiInCommentsAndStringsStillParses) {
+  EXPECT_EQ(parse_error("# θ̇ · λ ° é\nk = 1.0 # α\ns = \"é\"\nl = 'θ'\n"
+                        "m = \"\"\"\né\"\"\"\nn = '''θ'''\no = \"\"\"x\\\n  y é\"\"\"\n"
+                        "p = \"\"\"a\"\"\"\"\nq = 'é' # \"\n"),
+            "");
+  for (const char* f : {"control.toml", "executive.toml", "safety.toml"}) {
+    const std::string p = std::string(EXO_CONFIG_DIR) + "/" + f;
+    EXPECT_NO_THROW((void)exo::cfg::Document::load(p)) << p;
+  }
+}
+}  // namespace
+}  // namespace exo::core::test
