@@ -21,7 +21,7 @@ bool RecordingBus::send(const CanFrame& f) noexcept {
   const bool ok = inner_.send(f);
   if (ok) {
     CanFrame g = f;
-    g.t_ns = tx_time_ns_;
+    g.t_ns = time_ != nullptr ? time_->now_ns() : tx_time_ns_;
     record(g);
   }
   return ok;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "exo/hal/can_bus.hpp"
+#include "exo/hal/time_source.hpp"
 
 namespace exo::hal {
 
@@ -26,6 +27,8 @@ class RecordingBus final : public CanBus {
 
   // Clock used to stamp transmitted frames (receive stamps come from the transport).
   void set_tx_time_ns(std::int64_t t) noexcept { tx_time_ns_ = t; }
+  // Or take it from a time source at each send (overrides set_tx_time_ns).
+  void set_time_source(TimeSource* t) noexcept { time_ = t; }
 
   std::size_t size() const noexcept { return log_.size(); }
   std::uint64_t dropped() const noexcept { return dropped_; }
@@ -40,6 +43,7 @@ class RecordingBus final : public CanBus {
   std::vector<CanFrame> log_;
   std::string iface_;
   std::int64_t tx_time_ns_ = 0;
+  TimeSource* time_ = nullptr;
   std::uint64_t dropped_ = 0;
 };
 
