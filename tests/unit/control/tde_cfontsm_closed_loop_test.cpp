@@ -112,3 +112,33 @@ TEST(TdeCfontsmClosedLoop, SaturationDoesNotWindUp) {
     EXPECT_LT(late, 0.5) << top;
   }
 }
+
+TEST(TdeCfontsmClosedLoop, OptionalTermsKeepTrackingSmooth) {
+  // ρ·sat(s/δ0) (ρ = 4, δ0 = 0.2) and adaptive K2 are off by default; turned on they must not
+  // hurt: the same RMS bound, and K2 adapts only while |s| > δ0 and never above k2_max.
+  TdeCfontsmParams p;
+  p.boundary_layer_term = true;
+  p.adaptive_k2 = true;
+  const auto r = run_loop(p, LoopOptions{});
+  EXPECT_LT(r.rms_after(kCycle), 0.5);
+  LoopOptions o;
+  o.quantize = false;
+  const auto smooth = run_loop(p, o);
+  EXPECT_LT(smooth.tv_per_s(kCycle, 20.0),
+            1.1 * ideal_tv_per_s(o.plant, o.traj, kCycle, 20.0, 1e-3) + 0.5);
+
+  // Start moving at 1 rad/s through the (resting) reference: s(0) = ė(0) = −1 rad/s, |s| > δ0,
+  // so K2 grows, bounded by k2_max. (From rest, s(0) = 0: TDE keeps s near 0, no reaching phase.)
+  p.k2_max = 0.6;
+  auto ctl = std::make_unique<TdeCfontsm>(p);
+  KneeModel m;
+  KneeState x{0.0, 1.0};
+  ctl->reset(x.q, x.qd);
+  for (int k = 0; k < 3000; ++k) {
+    const double tau = ctl->step({0.0, 0.0, 0.0, x.q, x.qd});
+    rk4_hold(m, x, tau, 1e-3, 10);
+  }
+  EXPECT_GT(ctl->k2_current(), p.k2);
+  EXPECT_LE(ctl->k2_current(), p.k2_max);
+  EXPECT_LT(std::fabs(x.q) * kRad2Deg, 1.0);
+}
