@@ -32,7 +32,8 @@ void BM_ExecutiveVirtualTick(benchmark::State& st) {
   st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations()) *
                        static_cast<std::int64_t>(kTicks));
 }
-BENCHMARK(BM_ExecutiveVirtualTick)->Unit(benchmark::kMillisecond);
+// Real time: the ticks run on the executive's own thread, not the benchmark thread.
+BENCHMARK(BM_ExecutiveVirtualTick)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SpscPushPop(benchmark::State& st) {
   auto r = std::make_unique<SpscRing<std::uint64_t, 1024>>();

@@ -12,6 +12,7 @@
 // cyclictest = samples whose latency was >= one interval (a whole period missed), from its
 // histogram.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -34,8 +35,10 @@ struct SliceResult {
   std::uint64_t overruns = 0;
 };
 
-SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, JitterStats& acc) {
+SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, double watchdog_ms,
+                     JitterStats& acc) {
   ExecutiveConfig cfg;
+  cfg.watchdog_timeout_ns = static_cast<std::int64_t>(watchdog_ms * 1e6);
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].priority = prio;
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].cpu = -1;  // cyclictest -t1 is unpinned
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].rate_hz =
@@ -119,18 +122,22 @@ void print_distribution(const char* name, const JitterStats& s) {
 int main(int argc, char** argv) {
   CLI::App app{"Executive wake-up latency vs cyclictest, interleaved"};
   double seconds = 20;
-  int slices = 10;
+  int slices = 0;
   int prio = 80;
   int interval_us = 1000;
   std::string exe = "cyclictest";
+  double watchdog_ms = 200.0;
   app.add_option("--seconds", seconds, "total measuring time (half ours, half cyclictest)")
       ->check(CLI::Range(1.0, 36000.0));
-  app.add_option("--slices", slices, "number of alternating slices (even)")
-      ->check(CLI::Range(2, 1000));
+  app.add_option("--slices", slices,
+                 "number of alternating slices (even); 0 = 2 per second, at least 10");
   app.add_option("--priority", prio, "SCHED_FIFO priority of both")->check(CLI::Range(1, 99));
   app.add_option("--interval-us", interval_us, "period of both")->check(CLI::Range(100, 100000));
   app.add_option("--cyclictest", exe, "cyclictest executable");
+  app.add_option("--watchdog-ms", watchdog_ms, "executive watchdog timeout, 0 = no watchdog thread")
+      ->check(CLI::Range(0.0, 10000.0));
   CLI11_PARSE(app, argc, argv);
+  if (slices <= 0) slices = std::max(10, static_cast<int>(2 * seconds));
   if (slices % 2 != 0) ++slices;
 
   const std::int64_t interval_ns = static_cast<std::int64_t>(interval_us) * 1000;
@@ -148,7 +155,7 @@ int main(int argc, char** argv) {
     // Alternate which one goes first in each pair, so neither always follows the other.
     const bool ours_turn = ((s / 2) % 2 == 0) ? (s % 2 == 0) : (s % 2 == 1);
     JitterStats slice;
-    SliceResult r = ours_turn ? run_ours(loops, prio, interval_ns, slice)
+    SliceResult r = ours_turn ? run_ours(loops, prio, interval_ns, watchdog_ms, slice)
                               : run_cyclictest(exe, loops, prio, interval_ns, slice);
     if (!r.ok) {
       std::fprintf(stderr, "exo_bench_jitter: %s slice failed\n",
