@@ -14,12 +14,13 @@ SECS="${1:-30}"
 FILTER="${2:-.}"
 JOBS="${EXO_FUZZ_JOBS:-2}"
 B=build/fuzz
+mkdir -p "$B"
 
 cmake -S . -B "$B" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DEXO_BUILD_FUZZ=ON -DEXO_SANITIZE=address,undefined \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link" -DCMAKE_C_FLAGS="-fsanitize=fuzzer-no-link" \
-  -DEXO_BUILD_BENCH=OFF >"$B.configure.log" 2>&1 || { cat "$B.configure.log"; exit 1; }
+  -DEXO_BUILD_BENCH=OFF >"$B/configure.log" 2>&1 || { cat "$B/configure.log"; exit 1; }
 
 mapfile -t targets < <(ninja -C "$B" -t targets all | sed -n 's/^\(fuzz_[A-Za-z0-9_]*\): .*/\1/p' |
                        sort -u | grep -E "$FILTER" || true)
