@@ -385,18 +385,19 @@ void SpexHal::stop() {
   zero.n_joints = n_joints();
   zero.mode = CommandMode::kTorque;
   SensorFrame frame;
+  // Each cycle waits first: the loop's last tick may have run at this very instant.
   std::int64_t next = time_.now_ns();
-  for (int i = 0; i < 10; ++i) {
-    (void)read(frame);
-    (void)write(zero);
+  auto cycle = [&] {
     next += period_ns_;
     time_.wait_until(next);
-  }
+    (void)read(frame);
+    (void)write(zero);
+  };
+  for (int i = 0; i < 10; ++i) cycle();
   enable_requested_ = false;
   const auto deadline = time_.now_ns() + static_cast<std::int64_t>(p_.transition_timeout_ms * 1e6);
   for (;;) {
-    (void)read(frame);
-    (void)write(zero);
+    cycle();
     bool settled = true;
     for (std::size_t j = 0; j < p_.joints.size(); ++j) {
       const auto& d = drives_[j];
@@ -406,8 +407,6 @@ void SpexHal::stop() {
         settled = false;
     }
     if (settled || time_.now_ns() > deadline) break;
-    next += period_ns_;
-    time_.wait_until(next);
   }
   for (std::size_t j = 0; j < p_.joints.size(); ++j) {
     (void)bus_.send(co::nmt_frame(co::NmtCommand::kEnterPreOperational, drives_[j].node()));
