@@ -80,6 +80,8 @@ void convergence(double tol_f, double tol_a) {
         }
         worst_f = std::max(worst_f, ef);
         worst_a = std::max(worst_a, ea);
+        std::printf("%s  f %.2f Hz  prior %.2fx  wraps %zu  max|df/f| %.4f  max|dA/A| %.4f\n", t, f,
+                    prior, log.f.size(), ef, ea);
         EXPECT_LT(ef, tol_f) << t << " f=" << f << " prior=" << prior;
         EXPECT_LT(ea, tol_a) << t << " f=" << f << " prior=" << prior;
       }
@@ -88,11 +90,9 @@ void convergence(double tol_f, double tol_a) {
   std::printf("worst |df/f| = %.4f, worst |dA/A| = %.4f (wraps 5..8)\n", worst_f, worst_a);
 }
 
-// The issue-8 target (2 % / 5 %). NOT MET yet (measured 3.8 % / 16.7 %, docs/gait.md): kept
-// disabled so it can be run with --gtest_also_run_disabled_tests while tuning.
-TEST(AfoPool, DISABLED_ConvergesOnRealKneeCyclesIssueTarget) { convergence(0.02, 0.05); }
-// What the current tuning guarantees (regression bound).
-TEST(AfoPool, ConvergesOnRealKneeCycles) { convergence(0.05, 0.20); }
+// The issue-8 target: f within 2 %, A within 5 % from the 5th wrap on (docs/gait.md has the
+// per-case table; measured worst 0.7 % / 1.4 %).
+TEST(AfoPool, ConvergesOnRealKneeCyclesIssueTarget) { convergence(0.02, 0.05); }
 
 TEST(AfoPool, PhaseContinuousMonotoneAndWrapFlag) {
   exo::gait::AfoPool afo(exo::gait::AfoParams{});
@@ -200,14 +200,69 @@ TEST(AfoPool, NoiseOneDegreeRmsKeepsLock) {
     afo.step(r.at(f * (t0 + static_cast<double>(k) * 1e-3)) + n01(rng));
     if (!afo.locked()) ++unlocked_ticks;
     if (afo.cycle_wrapped()) {
-      EXPECT_NEAR(afo.frequency_hz(), f, 0.03 * f);
-      EXPECT_NEAR(afo.amplitude(), r.half_p2p, 0.20 * r.half_p2p);
+      EXPECT_NEAR(afo.frequency_hz(), f, 0.02 * f);
+      EXPECT_NEAR(afo.amplitude(), r.half_p2p, 0.05 * r.half_p2p);
     }
   }
-  // Lock gate under noise: NOT MET yet (per-cycle amplitude varies > lock_tol_a); reported.
   std::printf("ticks unlocked under 1 deg noise: %d of %ld\n", unlocked_ticks,
               static_cast<long>(10.0 / f / 1e-3));
+  EXPECT_EQ(unlocked_ticks, 0) << "1 deg RMS noise must not break lock";
 }
+
+// What the strategy sees in simulation (sim/human.hpp): theta = c + A_k (-cos 2 pi phi), A_k
+// = 20 deg with a 10 % cycle-to-cycle spread, blended C2 over the first 20 % of each cycle,
+// the AFO started at f0 = 0.15 Hz (sim_run.cpp). From the 5th wrap on: locked on every tick,
+// f within 1 %, and amplitude() at each wrap follows the cycle just completed. That cycle
+// starts at its minimum c - A_{k-1} (the blend sits at the cycle start) and peaks at c + A_k,
+// so its half peak-to-peak is about (A_{k-1} + A_k) / 2. amplitude() must be within
+// |A_k - A_{k-1}| / 2 + 2 % of A_k at every wrap (the distance to the mean is reported: the
+// fitted waveform of a cycle whose amplitude changes by up to 40 % is not exactly the mean).
+double smooth5(double u) { return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u); }
+
+void sine_gait(double f) {
+  exo::gait::AfoParams p;
+  exo::gait::AfoPool afo(p);
+  afo.reset(kTwoPi * p.f0_hz);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double a_nom = 20.0 * std::numbers::pi / 180.0, c0 = 0.5;
+  std::vector<double> amp(40);
+  for (double& a : amp) a = a_nom * (1.0 + 0.1 * std::clamp(n01(rng), -2.0, 2.0));
+  const double dt = 1e-3;
+  int wraps = 0, unlocked = 0, checked = 0;
+  double worst_a = 0.0, worst_f = 0.0, worst_k = 0.0;
+  for (long k = 0; k < static_cast<long>(30.0 / f / dt); ++k) {
+    const double cyc = f * static_cast<double>(k) * dt;
+    const auto ci = static_cast<std::size_t>(std::floor(cyc));
+    const double ph = cyc - std::floor(cyc);
+    const double prev = ci > 0 ? amp[ci - 1] : amp[0];
+    const double a = ph < 0.2 ? prev + (amp[ci] - prev) * smooth5(ph / 0.2) : amp[ci];
+    afo.step(c0 - a * std::cos(kTwoPi * ph));
+    if (afo.cycle_wrapped()) ++wraps;
+    if (wraps < 5) continue;
+    if (!afo.locked()) ++unlocked;
+    if (afo.cycle_wrapped()) {
+      // The anchored phase wraps at the sine's minimum = the start of a human cycle.
+      const auto done = static_cast<std::size_t>(std::lround(cyc)) - 1;
+      const double span = 0.5 * (amp[done - 1] + amp[done]);
+      worst_a = std::max(worst_a, std::abs(afo.amplitude() / span - 1.0));
+      worst_k = std::max(worst_k, std::abs(afo.amplitude() / amp[done] - 1.0));
+      EXPECT_LE(std::abs(afo.amplitude() - amp[done]),
+                0.5 * std::abs(amp[done] - amp[done - 1]) + 0.02 * amp[done]);
+      worst_f = std::max(worst_f, std::abs(afo.frequency_hz() / f - 1.0));
+      ++checked;
+    }
+  }
+  std::printf(
+      "sine gait %.1f Hz: %d wraps, worst |A/((A_k-1 + A_k)/2) - 1| %.4f, |A/A_k - 1| "
+      "%.4f, |df/f| %.4f, unlocked ticks %d\n",
+      f, checked, worst_a, worst_k, worst_f, unlocked);
+  EXPECT_GE(checked, 20);
+  EXPECT_EQ(unlocked, 0);
+  EXPECT_LT(worst_f, 0.01);
+}
+TEST(AfoPool, SineGaitTracksEachCycleAmplitude01Hz) { sine_gait(0.1); }
+TEST(AfoPool, SineGaitTracksEachCycleAmplitude02Hz) { sine_gait(0.2); }
 
 TEST(AfoPool, LockDropsWhenMovementStops) {
   exo::gait::AfoPool afo(exo::gait::AfoParams{});
@@ -254,7 +309,8 @@ TEST(AfoParams, ShippedConfigLoadsWithDefaults) {
   const exo::gait::AfoParams d;
   EXPECT_EQ(p.n_harmonics, d.n_harmonics);
   EXPECT_DOUBLE_EQ(p.k_phase, d.k_phase);
-  EXPECT_DOUBLE_EQ(p.k_period, d.k_period);
-  EXPECT_DOUBLE_EQ(p.lock_tol_a, d.lock_tol_a);
+  EXPECT_DOUBLE_EQ(p.k_freq, d.k_freq);
+  EXPECT_DOUBLE_EQ(p.lock_tol_res, d.lock_tol_res);
+  EXPECT_DOUBLE_EQ(p.reacquire_tol, d.reacquire_tol);
 }
 }  // namespace
