@@ -35,10 +35,12 @@ TEST(SafetyThreads, HungLearnerThreadRaisesAdvisoryOnly) {
   };
   ASSERT_EQ(tick(), SafetyState::kIdle);
   ASSERT_TRUE(r.sup.request(SafetyState::kZeroForce));
-  // Healthy learner: wait until it has beaten at least once, then run a while.
-  while (heartbeat.load() == 0) {
-    tick();
-    std::this_thread::yield();
+  // Healthy learner, in lock-step (a free-running test loop would outrun an unscheduled thread
+  // on a loaded machine, which is exactly a hang): each tick waits for the beat it triggered.
+  for (int i = 0; i < 200; ++i) {
+    ASSERT_EQ(tick(), SafetyState::kZeroForce);
+    ASSERT_FALSE(r.sup.learner_stalled()) << i;
+    while (heartbeat.load(std::memory_order_acquire) < rt_ticks.load()) std::this_thread::yield();
   }
   hang.store(true, std::memory_order_release);
   std::uint64_t n = 0;
