@@ -3,7 +3,7 @@
 file(GLOB EXO_LEARNING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(NOT TARGET exo_primitives)
   # The demo -> DMP -> dataset step needs the rhythmic DMP; everything else builds without it.
-  list(FILTER EXO_LEARNING_SOURCES EXCLUDE REGEX "demo_dataset\\.cpp$")
+  list(FILTER EXO_LEARNING_SOURCES EXCLUDE REGEX "(demo_dataset|train_pipeline)\\.cpp$")
 endif()
 add_library(exo_learning STATIC ${EXO_LEARNING_SOURCES})
 target_include_directories(exo_learning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -15,6 +15,10 @@ void Pi2CmaParams::validate() const {
   if (!(min_std > 0.0) || !(max_std >= min_std) || !(init_std > 0.0))
     throw std::invalid_argument("pi2cma: need 0 < min_std <= max_std and init_std > 0");
   if (reuse >= rollouts) throw std::invalid_argument("pi2cma: reuse must be < rollouts");
+  if (!(min_eig_ratio >= 0.0 && min_eig_ratio <= 1.0))
+    throw std::invalid_argument("pi2cma: min_eig_ratio must be in [0, 1]");
+  if (!(covariance_rate > 0.0 && covariance_rate <= 1.0))
+    throw std::invalid_argument("pi2cma: covariance_rate must be in (0, 1]");
 }
 
 Pi2Cma::Pi2Cma(const Pi2CmaParams& p, std::span<const double> theta0, std::span<const double> lo,
@@ -43,14 +47,15 @@ void Pi2Cma::bound_covariance() {
   const Eigen::VectorXd inv = range.cwiseInverse();
   // S = D⁻¹ Σ D⁻¹ is Σ in box-normalised coordinates; clip its spectrum.
   Eigen::MatrixXd S = inv.asDiagonal() * cov_ * inv.asDiagonal();
-  S = 0.5 * (S + S.transpose());
+  S = (0.5 * (S + S.transpose())).eval();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
   Eigen::VectorXd ev =
       es.eigenvalues().cwiseMax(p_.min_std * p_.min_std).cwiseMin(p_.max_std * p_.max_std);
+  ev = ev.cwiseMax(p_.min_eig_ratio * ev.maxCoeff());
   S = es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
-  S = 0.5 * (S + S.transpose());
-  cov_ = range.asDiagonal() * S * range.asDiagonal();
-  cov_ = 0.5 * (cov_ + cov_.transpose());
+  S = (0.5 * (S + S.transpose())).eval();
+  const Eigen::MatrixXd c = range.asDiagonal() * S * range.asDiagonal();
+  cov_ = 0.5 * (c + c.transpose());  // exactly symmetric (no aliasing with cov_)
   Eigen::LLT<Eigen::MatrixXd> llt(cov_);
   chol_ = llt.matrixL();
 }
@@ -130,7 +135,7 @@ void Pi2Cma::update(const Eigen::MatrixXd& rollouts, const Eigen::MatrixXd& cost
   last_w_ = P * tw;
   mean_ = theta_new.cwiseMax(lo_).cwiseMin(hi_);
   if (p_.adapt_covariance) {
-    cov_ = cov_new;
+    cov_ = (1.0 - p_.covariance_rate) * cov_ + p_.covariance_rate * cov_new;
     bound_covariance();
   }
   // Keep the best `reuse` rollouts (lowest total cost) for the next update.

@@ -10,8 +10,8 @@
 // The paper writes exp(−S/λ); the min–max normalisation above is λ_i = (max_i − min_i)/h per
 // time step, which makes the update invariant to the scale of the cost (h = "eliteness").
 // Then Σ is symmetrised and its eigenvalues are clipped to [σ_min², σ_max²] in coordinates
-// normalised by the search box (hi − lo). PI^BB uses only the total cost S_{k,0}.
-// The learner runs off the RT thread: it allocates freely.
+// normalised by the search box (hi − lo), and raised to at least min_eig_ratio × the largest. PI^BB
+// uses only the total cost S_{k,0}. The learner runs off the RT thread: it allocates freely.
 #pragma once
 
 #include <Eigen/Dense>
@@ -32,6 +32,10 @@ struct Pi2CmaParams {
   double min_std = 0.01;         // eigenvalue floor, same units
   double max_std = 0.3;          // eigenvalue ceiling, same units
   bool adapt_covariance = true;  // false: Σ stays Σ_0 (plain PI² with fixed exploration)
+  // Floor on every eigenvalue relative to the largest one (dmpbbo's relative covariance
+  // bound): keeps Σ from degenerating to the rank-1 outer product of one elite rollout.
+  double min_eig_ratio = 0.1;
+  double covariance_rate = 1.0;  // Σ ← (1−a) Σ + a Σ^new (1 = Algorithm 1 as written)
   std::size_t reuse = 0;         // best rollouts of the previous update reused in the next one
   void validate() const;
 };
