@@ -11,4 +11,5 @@ if(EXO_BUILD_SIM)
   target_link_libraries(exo PRIVATE exo_sim)
   target_compile_definitions(exo PRIVATE EXO_HAVE_SIM=1)
 endif()
-target_compile_definitions(exo PRIVATE EXO_DEFAULT_CONFIG_DIR="${EXO_CONFIG_DIR}")
+target_compile_definitions(exo PRIVATE EXO_DEFAULT_CONFIG_DIR="${EXO_CONFIG_DIR}"
+                               EXO_SOURCE_DIR_STR="${EXO_SOURCE_DIR}")

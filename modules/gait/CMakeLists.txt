@@ -1,4 +1,4 @@
 # exo_gait: adaptive-oscillator pool (gait frequency, amplitude, phase). Pure computation.
-add_library(exo_gait STATIC src/afo_pool.cpp src/afo_params.cpp)
+add_library(exo_gait STATIC src/afo_pool.cpp src/afo_params.cpp src/phase_anchor.cpp)
 target_include_directories(exo_gait PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(exo_gait PUBLIC exo_core exo_options)

@@ -5,13 +5,10 @@
 namespace exo::firmware {
 
 FirmwareTask::FirmwareTask(exo::hal::Hal& hal, exo::strategy::AssistTick& strategy,
-                           TelemetryRing& telemetry,
-                           const std::atomic<std::uint64_t>& learner_heartbeat,
-                           std::uint32_t log_every)
+                           TelemetryRing& telemetry, std::uint32_t log_every)
     : hal_(hal),
       strategy_(strategy),
       telemetry_(telemetry),
-      heartbeat_(learner_heartbeat),
       log_every_(log_every == 0 ? 1 : log_every) {}
 
 void FirmwareTask::tick(const exo::core::TickContext& ctx) noexcept {
@@ -27,9 +24,10 @@ void FirmwareTask::tick(const exo::core::TickContext& ctx) noexcept {
   if (hs == exo::hal::HalStatus::kFault) ++hal_faults_;
   exo::strategy::AssistTick::TickInputs ti;
   ti.tick = ctx.index;
-  ti.hal_status = static_cast<std::uint32_t>(hs);
+  // The supervisor takes status bits: a HAL-level fault reads as a communication timeout.
+  ti.hal_status = (hs == exo::hal::HalStatus::kFault ? status::kCommTimeout : status::kOk) |
+                  (ctx.overrun ? status::kOverrun : status::kOk);
   ti.overrun_limit_tripped = ctx.overrun_limit_tripped;
-  ti.learner_heartbeat = heartbeat_.load(std::memory_order_relaxed);
   ti.watchdog_ok = !ctx.watchdog_tripped;
   strategy_.step(frame_, ti, cmd_, rec_);
   (void)hal_.write(cmd_);

@@ -17,7 +17,6 @@ bool LearnerTask::pending() const noexcept {
 void LearnerTask::run_once() {
   learner_.run_once();
   drain();
-  heartbeat_.fetch_add(1, std::memory_order_relaxed);
   if (progress_) progress(last_tick_);
 }
 
@@ -33,9 +32,8 @@ void LearnerTask::progress(std::uint64_t tick) {
   const auto now = std::chrono::steady_clock::now();
   if (now - last_print_ < std::chrono::milliseconds(500) && tick + 1 < total_ticks_) return;
   last_print_ = now;
-  const double frac = total_ticks_ > 0 ? static_cast<double>(tick + 1) /
-                                             static_cast<double>(total_ticks_)
-                                       : 0.0;
+  const double frac =
+      total_ticks_ > 0 ? static_cast<double>(tick + 1) / static_cast<double>(total_ticks_) : 0.0;
   constexpr int kWidth = 30;
   const int filled = static_cast<int>(frac * kWidth);
   std::string bar(static_cast<std::size_t>(filled), '=');

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace exo::strategy {
@@ -19,9 +20,12 @@ exo::core::SafetyState safety_state_for(Mode m) {
 
 const char* to_string(Mode m) {
   switch (m) {
-    case Mode::kTransparent: return "transparent";
-    case Mode::kRollout: return "rollout";
-    case Mode::kAssist: return "assist";
+    case Mode::kTransparent:
+      return "transparent";
+    case Mode::kRollout:
+      return "rollout";
+    case Mode::kAssist:
+      return "assist";
   }
   return "?";
 }
@@ -33,6 +37,10 @@ AssistTick::AssistTick(const AssistConfig& cfg, Channels& ch)
       dmp_(cfg.dmp),
       ctl_(cfg.control),
       sac_(cfg.sac),
+      vel_(cfg.velocity),
+      ref_angle_(cfg.protocol.zero_force_filter_hz, cfg.dt_s),
+      ref_vel_(cfg.protocol.zero_force_filter_hz, cfg.dt_s),
+      ref_acc_(cfg.protocol.zero_force_filter_hz, cfg.dt_s),
       safety_(cfg.safety, cfg.dt_s),
       cost_(cfg.cost) {}
 
@@ -41,10 +49,12 @@ void AssistTick::start(const SensorFrame& first) noexcept {
   afo_.reset(cfg_.omega0_rad_s);
   dmp_.reset(th, first.human[0].velocity_rad_s);
   ctl_.reset(first.joints[0].angle_rad, first.joints[0].velocity_rad_s);
+  vel_.reset(first.joints[0].angle_rad, first.joints[0].velocity_rad_s);
+  ref_angle_.reset(th);
+  ref_vel_.reset(first.human[0].velocity_rad_s);
+  ref_acc_.reset(0.0);
   prev_dtheta_h_ = first.human[0].velocity_rad_s;
   prev_dtheta_e_ = first.joints[0].velocity_rad_s;
-  (void)safety_.request(exo::core::SafetyState::kIdle);
-  (void)safety_.request(exo::core::SafetyState::kZeroForce);
 }
 
 void AssistTick::end_cycle(std::uint64_t tick) noexcept {
@@ -67,12 +77,16 @@ void AssistTick::end_cycle(std::uint64_t tick) noexcept {
   r.rms_track_rad = std::sqrt(sum_sq_track_ / n);
   r.rms_force_n = std::sqrt(sum_sq_force_ / n);
   r.max_abs_force_n = max_abs_force_;
+  r.min_rad = th_min_;
+  r.max_rad = th_max_;
   const double expected = r.freq_hz > 0.0 ? 1.0 / r.freq_hz : 0.0;
   r.valid = !bad_cycle_ && r.afo_locked && expected > 0.0 &&
             std::abs(r.period_s - expected) <= 0.3 * expected;
   if (!ch_.reports.try_push(r)) ++dropped_reports_;
   cost_.reset();
   sum_sq_track_ = sum_sq_force_ = max_abs_force_ = 0.0;
+  th_min_ = std::numeric_limits<double>::infinity();
+  th_max_ = -std::numeric_limits<double>::infinity();
   cycle_ticks_ = 0;
   bad_cycle_ = false;
   ++cycle_;
@@ -85,8 +99,10 @@ void AssistTick::take_next_policy() noexcept {
   have_policy_ = true;
   policy_id_ = m.id;
   if (m.mode != mode_) {
-    // The supervisor decides: a refused transition (e.g. while in FAULT) keeps the safe mode.
-    if (safety_.request(safety_state_for(m.mode))) mode_ = m.mode;
+    // Transparent and rollout cycles are both the supervisor's ZERO_FORCE; ASSIST is its own
+    // state. The supervisor decides: a refused transition (e.g. in FAULT) keeps the safe mode.
+    const exo::core::SafetyState want = safety_state_for(m.mode);
+    if (safety_.state() == want || safety_.request(want)) mode_ = m.mode;
   }
 }
 
@@ -94,13 +110,17 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
                       TickRecord& rec) noexcept {
   const double dt = cfg_.dt_s;
   const JointState& j = in.joints[0];
+  const double qe = j.angle_rad;
+  const double dqe = vel_.step(qe);
   const double th = in.human[0].angle_rad;
   const double dth = in.human[0].velocity_rad_s;
   const double f_int = in.cuffs[0].force_n;
 
   const double a = 1.0 - std::exp(-kTwoPi * kAccelFilterHz * dt);
-  ddtheta_h_ += a * ((dth - prev_dtheta_h_) / dt - ddtheta_h_);
-  prev_dtheta_h_ = dth;
+  const double ref_th = ref_angle_.step(th);
+  const double ref_dth = ref_vel_.step(dth);
+  ddtheta_h_ = ref_acc_.step((ref_dth - prev_dtheta_h_) / dt);
+  prev_dtheta_h_ = ref_dth;
 
   // 1. Gait features and phase.
   afo_.step(th);
@@ -123,30 +143,31 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   double th_x = d.y, dth_x = d.yd;  // what eq. (5) compares the human with
   if (mode_ == Mode::kAssist) {
     if (cfg_.protocol.law == AssistLaw::kSac) {
-      const double dde = (j.velocity_rad_s - prev_dtheta_e_) / dt;
-      ddtheta_e_ += a * (dde - ddtheta_e_);
-      tau = sac_.step(j.angle_rad, j.velocity_rad_s, ddtheta_e_);
+      ddtheta_e_ += a * ((dqe - prev_dtheta_e_) / dt - ddtheta_e_);
+      tau = sac_.step(qe, dqe, ddtheta_e_);
     } else {
-      tau = ctl_.step({d.y, d.yd, d.ydd, j.angle_rad, j.velocity_rad_s});
+      tau = ctl_.step({d.y, d.yd, d.ydd, qe, dqe});
     }
-    th_x = j.angle_rad;
-    dth_x = j.velocity_rad_s;
+    th_x = qe;
+    dth_x = dqe;
   } else {
-    tau = ctl_.step({th, dth, ddtheta_h_, j.angle_rad, j.velocity_rad_s});
+    tau = ctl_.step({ref_th, ref_dth, ddtheta_h_, qe, dqe});
     if (!have_policy_) {
-      th_x = j.angle_rad;
-      dth_x = j.velocity_rad_s;
+      th_x = qe;
+      dth_x = dqe;
     }
   }
-  prev_dtheta_e_ = j.velocity_rad_s;
+  prev_dtheta_e_ = dqe;
 
   // 4. Cost of eq. (5), binned by phase for the per-time-step PI²-CMA update.
   cost_.add(afo_.phase() / kTwoPi, th, th_x, dth, dth_x, f_int);
   const double r = cost_.rate(th, th_x, dth, dth_x, f_int);
-  const double track = th - j.angle_rad;
+  const double track = th - qe;
   sum_sq_track_ += track * track;
   sum_sq_force_ += f_int * f_int;
   max_abs_force_ = std::max(max_abs_force_, std::abs(f_int));
+  th_min_ = std::min(th_min_, th);
+  th_max_ = std::max(th_max_, th);
   ++cycle_ticks_;
 
   // 5. Safety has the last word on the command.
@@ -159,9 +180,20 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   si.tick = ti.tick;
   si.hal_status = ti.hal_status;
   si.overrun_limit_tripped = ti.overrun_limit_tripped;
-  si.learner_heartbeat = ti.learner_heartbeat;
+  if (ch_.reports.empty()) learner_heartbeat_ = ti.tick;
+  si.learner_heartbeat = learner_heartbeat_;
   si.watchdog_ok = ti.watchdog_ok;
+  // Torque starts once, when the supervisor has reached IDLE from INIT with sane inputs; after a
+  // fault it stays off until an operator reset (the supervisor latches SAFE_STOP).
+  if (!torque_started_ && safety_.state() == exo::core::SafetyState::kIdle) {
+    torque_started_ = safety_.request(safety_state_for(mode_));
+  }
   const exo::core::SafetyState st = safety_.process(si, out);
+  if (out.torque_nm[0] != tau) {
+    // The supervisor overrode the command: TDE must see the torque actually applied, or its
+    // delayed-torque term winds up and jumps when torque is allowed again.
+    ctl_.reset(qe, dqe, out.torque_nm[0]);
+  }
   if (st == exo::core::SafetyState::kFault || st == exo::core::SafetyState::kSafeStop) {
     bad_cycle_ = true;
   }
@@ -169,10 +201,10 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   rec.tick = ti.tick;
   rec.t_s = static_cast<double>(ti.tick) * dt;
   rec.theta_h = th;
-  rec.theta_e = j.angle_rad;
+  rec.theta_e = qe;
   rec.theta_d = d.y;
   rec.dtheta_h = dth;
-  rec.dtheta_e = j.velocity_rad_s;
+  rec.dtheta_e = dqe;
   rec.force = f_int;
   rec.torque = out.torque_nm[0];
   rec.phase = afo_.phase();

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 namespace exo::strategy {
 
@@ -13,9 +15,12 @@ constexpr std::size_t kScreenSamples = 200;  // phases at which a decoded rollou
 
 const char* to_string(LearnerPhase p) {
   switch (p) {
-    case LearnerPhase::kExtract: return "extract";
-    case LearnerPhase::kLearning: return "learning";
-    case LearnerPhase::kAssist: return "assist";
+    case LearnerPhase::kExtract:
+      return "extract";
+    case LearnerPhase::kLearning:
+      return "learning";
+    case LearnerPhase::kAssist:
+      return "assist";
   }
   return "?";
 }
@@ -23,40 +28,34 @@ const char* to_string(LearnerPhase p) {
 Learner::Learner(const LearnerConfig& cfg, const exo::learning::Model& model, Channels& ch)
     : cfg_(cfg), model_(model), ch_(ch), dmp_(cfg.dmp), rng_(cfg.seed) {
   const std::size_t n_w = dmp_.n_basis();
+  if (model.dmp.n_basis != n_w) {
+    throw std::invalid_argument("model was trained with " + std::to_string(model.dmp.n_basis) +
+                                " DMP basis functions, config/dmp.toml has " + std::to_string(n_w));
+  }
   switch (cfg.protocol.space) {
-    case SearchSpace::kAutoencoder: map_ = &model.autoencoder(); break;
-    case SearchSpace::kPca: map_ = &model.pca(); break;
+    case SearchSpace::kAutoencoder:
+      map_ = &model.ae;
+      break;
+    case SearchSpace::kPca:
+      map_ = &model.pca;
+      break;
     case SearchSpace::kFull:
-    case SearchSpace::kNone: map_ = nullptr; break;
+    case SearchSpace::kNone:
+      map_ = &model.identity;
+      break;  // bounds: weights seen in training
   }
-  if (map_ != nullptr) {
-    dim_ = map_->latent_dim();
-    lo_.assign(map_->latent_lo().begin(), map_->latent_lo().end());
-    hi_.assign(map_->latent_hi().begin(), map_->latent_hi().end());
-  } else {
-    // Full space: the box of DMP weights seen in the (augmented) training data.
-    dim_ = n_w;
-    const auto& Y = model.dataset_weights();
-    lo_.resize(n_w);
-    hi_.resize(n_w);
-    for (std::size_t i = 0; i < n_w; ++i) {
-      lo_[i] = Y.col(static_cast<Eigen::Index>(i)).minCoeff();
-      hi_[i] = Y.col(static_cast<Eigen::Index>(i)).maxCoeff();
-    }
-  }
+  dim_ = map_->latent_dim();
+  lo_.assign(map_->latent_lo().begin(), map_->latent_lo().end());
+  hi_.assign(map_->latent_hi().begin(), map_->latent_hi().end());
   cycles_.reserve(4096);
 }
 
 exo::primitives::DmpPolicy Learner::policy_from(std::span<const double> x) const {
   exo::primitives::DmpPolicy p{};
   const std::size_t n_w = dmp_.n_basis();
-  if (map_ != nullptr) {
-    std::vector<double> w(n_w);
-    map_->decode(x, w);
-    std::copy(w.begin(), w.end(), p.w.begin());
-  } else {
-    std::copy(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n_w), p.w.begin());
-  }
+  std::vector<double> w(n_w);
+  map_->decode(x, w);
+  std::copy(w.begin(), w.end(), p.w.begin());
   p.goal = feat_offset_;
   p.amplitude = 1.0;
   return p;
@@ -104,7 +103,7 @@ void Learner::on_report(const CycleReport& r) {
         const double n = static_cast<double>(locked_cycles_);
         feat_amp_ = (feat_amp_ * n + r.amp_rad) / (n + 1.0);
         feat_freq_ = (feat_freq_ * n + r.freq_hz) / (n + 1.0);
-        feat_offset_ = (feat_offset_ * n + r.offset_rad) / (n + 1.0);
+        feat_offset_ = (feat_offset_ * n + 0.5 * (r.min_rad + r.max_rad)) / (n + 1.0);
         ++locked_cycles_;
       } else {
         locked_cycles_ = 0;
@@ -128,7 +127,7 @@ void Learner::on_report(const CycleReport& r) {
       batch_cost_[k] = r.cost;
       batch_done_[k] = true;
       ++stats_.rollouts_run;
-      if (r.max_abs_force_n > cfg_.safety.max_interaction_force_n) ++stats_.rollouts_unsafe_run;
+      if (r.max_abs_force_n > cfg_.safety.interaction_force_max_n) ++stats_.rollouts_unsafe_run;
       if (std::all_of(batch_done_.begin(), batch_done_.end(), [](bool b) { return b; })) {
         finish_batch(r.cycle);
       }
@@ -163,9 +162,11 @@ void Learner::start_learning(const CycleReport& r) {
   query_freq_ = feat_freq_;
   // GPR initial estimate from the gait features q = (A, f).
   const std::size_t n_w = dmp_.n_basis();
-  std::vector<double> w(n_w);
+  // The GPR maps q = (A, f) to [θ | goal]; the goal is replaced by the measured mid-range.
+  std::vector<double> out(model_.gpr.n_outputs());
   const double q[2] = {query_amp_, query_freq_};
-  (void)model_.gpr().predict(q, w);
+  (void)model_.gpr.predict(q, out);
+  std::vector<double> w(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n_w));
   exo::primitives::DmpPolicy est{};
   std::copy(w.begin(), w.end(), est.w.begin());
   est.goal = feat_offset_;
@@ -180,11 +181,7 @@ void Learner::start_learning(const CycleReport& r) {
     return;
   }
   std::vector<double> x0(dim_);
-  if (map_ != nullptr) {
-    map_->encode(w, x0);
-  } else {
-    x0 = w;
-  }
+  map_->encode(w, x0);
   for (std::size_t i = 0; i < dim_; ++i) x0[i] = std::clamp(x0[i], lo_[i], hi_[i]);
   pi2_ = std::make_unique<exo::learning::Pi2Cma>(cfg_.pi2, x0, lo_, hi_);
   phase_ = LearnerPhase::kLearning;
@@ -232,8 +229,8 @@ void Learner::finish_batch(std::uint64_t cycle) {
   UpdateLog u;
   u.update = stats_.updates;
   u.cycle = cycle;
-  u.batch_cost = std::accumulate(batch_cost_.begin(), batch_cost_.end(), 0.0) /
-                 static_cast<double>(K);
+  u.batch_cost =
+      std::accumulate(batch_cost_.begin(), batch_cost_.end(), 0.0) / static_cast<double>(K);
   u.best_cost = *std::min_element(batch_cost_.begin(), batch_cost_.end());
   u.mean.assign(pi2_->mean().data(), pi2_->mean().data() + dim_);
   updates_.push_back(u);

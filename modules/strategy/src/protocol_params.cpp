@@ -9,23 +9,54 @@ constexpr Str kSpace{"search_space", "autoencoder", "parameter space PI²-CMA ex
                      "autoencoder|pca|full|none", "paper §II (autoencoder); others for ablation"};
 constexpr Str kLaw{"assist_law", "tde_cfontsm", "low-level law in ASSIST", "tde_cfontsm|sac",
                    "paper §II-D (TDE-CFONTSM); SAC = Kazerooni 2005 baseline"};
-constexpr Int kLock{"lock_cycles", "cycles", 1, 20, 3,
-                    "AFO lock cycles before the gait features are used"};
+constexpr Int kLock{
+    "lock_cycles", "cycles", 1, 20, 3, "AFO lock cycles before the gait features are used"};
 constexpr Int kMaxUpd{"max_updates", "updates", 1, 1000, 80, "PI²-CMA updates before giving up"};
-constexpr Num kDivF{"divergence_factor", "-", 1.0, 1000.0, 3.0,
+constexpr Num kDivF{"divergence_factor",
+                    "-",
+                    1.0,
+                    1000.0,
+                    3.0,
                     "ASSIST cycle cost above divergence_factor·eta counts as divergent"};
-constexpr Int kDivCyc{"divergence_cycles", "cycles", 1, 50, 3,
+constexpr Int kDivCyc{"divergence_cycles",
+                      "cycles",
+                      1,
+                      50,
+                      3,
                       "consecutive divergent cycles that trigger relearning"};
-constexpr Num kFeatF{"feature_change_freq", "-", 0.01, 1.0, 0.15,
+constexpr Num kFeatF{"feature_change_freq",
+                     "-",
+                     0.01,
+                     1.0,
+                     0.15,
                      "relative gait-frequency change that triggers relearning"};
-constexpr Num kFeatA{"feature_change_amp", "-", 0.01, 2.0, 0.35,
+constexpr Num kFeatA{"feature_change_amp",
+                     "-",
+                     0.01,
+                     2.0,
+                     0.35,
                      "relative gait-amplitude change that triggers relearning"};
-constexpr Num kDev{"max_rollout_deviation_rad", "rad", 0.01, 1.5, 0.35,
+constexpr Num kDev{"max_rollout_deviation_rad",
+                   "rad",
+                   0.01,
+                   1.5,
+                   0.35,
                    "safe exploration: max |θd(rollout) − θd(GPR estimate)| over a cycle"};
-constexpr Int kResample{"max_resample", "-", 0, 1000, 20,
-                        "redraws of an unsafe rollout before the mean is used instead"};
-constexpr Int kSwitch{"policy_switch_delay_ticks", "ticks", 0, 1000, 20,
+constexpr Int kResample{
+    "max_resample", "-", 0,
+    1000,           20,  "redraws of an unsafe rollout before the mean is used instead"};
+constexpr Int kSwitch{"policy_switch_delay_ticks",
+                      "ticks",
+                      0,
+                      1000,
+                      20,
                       "ticks after the cycle boundary at which the next policy is taken"};
+constexpr Num kZfHz{"zero_force_filter_hz",
+                    "Hz",
+                    0.5,
+                    200.0,
+                    10.0,
+                    "low-pass cut-off of the measured human motion (zero-force reference)"};
 }  // namespace
 
 ProtocolParams load_protocol(exo::cfg::Section& s) {
@@ -44,6 +75,7 @@ ProtocolParams load_protocol(exo::cfg::Section& s) {
   p.feature_change_amp = s.get(kFeatA);
   p.max_rollout_deviation_rad = s.get(kDev);
   p.max_resample = static_cast<std::uint32_t>(s.get(kResample));
+  p.zero_force_filter_hz = s.get(kZfHz);
   p.policy_switch_delay_ticks = static_cast<std::uint32_t>(s.get(kSwitch));
   s.finish();
   return p;
@@ -51,10 +83,14 @@ ProtocolParams load_protocol(exo::cfg::Section& s) {
 
 const char* to_string(SearchSpace s) {
   switch (s) {
-    case SearchSpace::kAutoencoder: return "autoencoder";
-    case SearchSpace::kPca: return "pca";
-    case SearchSpace::kFull: return "full";
-    case SearchSpace::kNone: return "none";
+    case SearchSpace::kAutoencoder:
+      return "autoencoder";
+    case SearchSpace::kPca:
+      return "pca";
+    case SearchSpace::kFull:
+      return "full";
+    case SearchSpace::kNone:
+      return "none";
   }
   return "?";
 }

@@ -3,7 +3,6 @@
 // guard, armed on the RT thread for the whole run (allocations() is reported in summaries).
 #pragma once
 
-#include <atomic>
 #include <cstdint>
 
 #include "exo/core/executive.hpp"
@@ -20,7 +19,7 @@ using TelemetryRing = exo::core::SpscRing<exo::strategy::TickRecord, 1u << 14>;
 class FirmwareTask final : public exo::core::RtTask {
  public:
   FirmwareTask(exo::hal::Hal& hal, exo::strategy::AssistTick& strategy, TelemetryRing& telemetry,
-               const std::atomic<std::uint64_t>& learner_heartbeat, std::uint32_t log_every);
+               std::uint32_t log_every);
 
   void tick(const exo::core::TickContext& ctx) noexcept override;
 
@@ -37,7 +36,6 @@ class FirmwareTask final : public exo::core::RtTask {
   exo::hal::Hal& hal_;
   exo::strategy::AssistTick& strategy_;
   TelemetryRing& telemetry_;
-  const std::atomic<std::uint64_t>& heartbeat_;
   std::uint32_t log_every_;
   SensorFrame frame_{};
   CommandFrame cmd_{};

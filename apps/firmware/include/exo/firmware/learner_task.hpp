@@ -24,8 +24,6 @@ class LearnerTask final : public exo::core::BackgroundTask {
   bool pending() const noexcept override;
   void run_once() override;
   void drain();  // final drain after the run
-  // Heartbeat the supervisor watches (incremented every run_once).
-  const std::atomic<std::uint64_t>& heartbeat() const noexcept { return heartbeat_; }
 
  private:
   void progress(std::uint64_t tick);
@@ -35,7 +33,6 @@ class LearnerTask final : public exo::core::BackgroundTask {
   TickCsvWriter* csv_;
   std::uint64_t total_ticks_;
   bool progress_;
-  std::atomic<std::uint64_t> heartbeat_{0};
   std::uint64_t last_tick_ = 0;
   std::chrono::steady_clock::time_point last_print_{};
 };

@@ -8,8 +8,10 @@
 
 #include <cstdint>
 
+#include "exo/control/low_pass.hpp"
 #include "exo/control/sensitivity_amplification.hpp"
 #include "exo/control/tde_cfontsm.hpp"
+#include "exo/control/velocity_estimator.hpp"
 #include "exo/core/frames.hpp"
 #include "exo/core/safety_supervisor.hpp"
 #include "exo/gait/afo_pool.hpp"
@@ -26,6 +28,7 @@ struct AssistConfig {
   exo::primitives::DmpParams dmp;
   exo::control::TdeCfontsmParams control;
   exo::control::SacParams sac;
+  exo::control::VelocityFilterParams velocity;
   exo::core::SafetyLimits safety;
   ProtocolParams protocol;
   exo::learning::CostParams cost;
@@ -44,7 +47,6 @@ class AssistTick {
     std::uint64_t tick = 0;
     std::uint32_t hal_status = 0;
     bool overrun_limit_tripped = false;
-    std::uint64_t learner_heartbeat = 0;
     bool watchdog_ok = true;
   };
   // One control period.
@@ -67,6 +69,11 @@ class AssistTick {
   exo::primitives::RhythmicDmp dmp_;
   exo::control::TdeCfontsm ctl_;
   exo::control::SensitivityAmplification sac_;
+  exo::control::VelocityEstimator vel_;
+  // Zero-force reference: the wearer's measured motion, low-passed so IMU noise does not reach
+  // the torque (2nd-order Butterworth; at 10 Hz its lag costs < 0.5° at 0.2 Hz gait).
+  exo::control::LowPass2 ref_angle_, ref_vel_,
+      ref_acc_;  // θ̇e from the encoder angle (the HAL's is a raw difference)
   exo::core::SafetySupervisor safety_;
   exo::learning::CycleCost cost_;
 
@@ -82,9 +89,14 @@ class AssistTick {
   std::uint64_t dropped_reports_ = 0;
   double sum_sq_track_ = 0.0, sum_sq_force_ = 0.0, max_abs_force_ = 0.0;
   std::uint32_t cycle_ticks_ = 0;
+  double th_min_ = 1e300, th_max_ = -1e300;
   double prev_dtheta_h_ = 0.0, ddtheta_h_ = 0.0;
   double prev_dtheta_e_ = 0.0, ddtheta_e_ = 0.0;
   bool bad_cycle_ = false;
+  bool torque_started_ = false;  // IDLE -> ZERO_FORCE once after start; never after a fault
+  // Learner heartbeat as the supervisor sees it: it advances every tick while the learner owes
+  // no cycle report, and freezes while one waits unanswered (a hung or crashed learner).
+  std::uint64_t learner_heartbeat_ = 0;
 };
 
 }  // namespace exo::strategy

@@ -14,7 +14,7 @@
 
 #include "exo/core/safety_limits.hpp"
 #include "exo/learning/latent_map.hpp"
-#include "exo/learning/model_file.hpp"
+#include "exo/learning/model.hpp"
 #include "exo/learning/pi2cma.hpp"
 #include "exo/learning/rng.hpp"
 #include "exo/primitives/rhythmic_dmp.hpp"
@@ -55,7 +55,7 @@ struct LearnerStats {
   std::uint32_t updates = 0;
   std::uint32_t relearn_events = 0;
   std::uint32_t rollouts_run = 0;
-  std::uint32_t rollouts_rejected = 0;  // decoded samples that failed screening (never ran)
+  std::uint32_t rollouts_rejected = 0;    // decoded samples that failed screening (never ran)
   std::uint32_t rollouts_unsafe_run = 0;  // rollouts that ran and exceeded a force/limit bound
 };
 
@@ -97,7 +97,7 @@ class Learner {
   exo::learning::Rng rng_;
   std::uint32_t next_id_ = 1;
   std::uint32_t locked_cycles_ = 0;
-  double feat_amp_ = 0.0, feat_freq_ = 0.0, feat_offset_ = 0.0;
+  double feat_amp_ = 0.0, feat_freq_ = 0.0, feat_offset_ = 0.0;  // offset: mid-range of θh
   double query_amp_ = 0.0, query_freq_ = 0.0;
   std::uint64_t episode_start_cycle_ = 0;
   std::uint32_t divergent_ = 0;

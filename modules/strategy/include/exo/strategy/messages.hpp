@@ -37,13 +37,14 @@ struct CycleReport {
   bool valid = false;  // period within ±30 % of the AFO period, no safety event
   std::uint32_t n_bins = 0;
   std::array<double, kMaxCostBins> bins{};  // eq. (5) integrated per phase bin
-  double cost = 0.0;  // R: eq. (5) integrated over the cycle
+  double cost = 0.0;                        // R: eq. (5) integrated over the cycle
   double period_s = 0.0;
-  double freq_hz = 0.0;    // AFO features at the end of the cycle
+  double freq_hz = 0.0;  // AFO features at the end of the cycle
   double amp_rad = 0.0;
   double offset_rad = 0.0;
-  double rms_track_rad = 0.0;  // RMS(θh − θe) over the cycle
-  double rms_force_n = 0.0;    // RMS(F_int)
+  double min_rad = 0.0, max_rad = 0.0;  // extrema of θh over the cycle
+  double rms_track_rad = 0.0;           // RMS(θh − θe) over the cycle
+  double rms_force_n = 0.0;             // RMS(F_int)
   double max_abs_force_n = 0.0;
   std::uint32_t n_ticks = 0;
 };

@@ -39,6 +39,8 @@ struct ProtocolParams {
   // Safe exploration: a decoded rollout may not leave these bounds (screened before it runs).
   double max_rollout_deviation_rad = 0.35;  // from the GPR estimate, anywhere in the cycle
   std::uint32_t max_resample = 20;
+  // Cut-off of the low-pass on the measured human motion used as the zero-force reference.
+  double zero_force_filter_hz = 10.0;
   // Ticks after the cycle boundary at which the next policy is taken (learner answer time).
   std::uint32_t policy_switch_delay_ticks = 20;
 };

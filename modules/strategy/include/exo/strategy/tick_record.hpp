@@ -8,17 +8,17 @@ namespace exo::strategy {
 struct TickRecord {
   std::uint64_t tick;
   double t_s;
-  double theta_h;   // human knee angle [rad] (shank IMU / sim truth sensor)
-  double theta_e;   // exoskeleton knee angle [rad] (encoder)
-  double theta_d;   // desired angle from the DMP [rad]
-  double dtheta_h;  // [rad/s]
-  double dtheta_e;  // [rad/s]
-  double force;     // cuff interaction force F_int [N]
-  double torque;    // commanded torque after safety [N·m]
-  double phase;     // AFO phase [rad]
-  double freq;      // AFO frequency [Hz]
-  double amp;       // AFO amplitude [rad]
-  double cost;      // eq. (5) immediate cost r [1]
+  double theta_h;        // human knee angle [rad] (shank IMU / sim truth sensor)
+  double theta_e;        // exoskeleton knee angle [rad] (encoder)
+  double theta_d;        // desired angle from the DMP [rad]
+  double dtheta_h;       // [rad/s]
+  double dtheta_e;       // [rad/s]
+  double force;          // cuff interaction force F_int [N]
+  double torque;         // commanded torque after safety [N·m]
+  double phase;          // AFO phase [rad]
+  double freq;           // AFO frequency [Hz]
+  double amp;            // AFO amplitude [rad]
+  double cost;           // eq. (5) immediate cost r [1]
   std::uint32_t mode;    // strategy Mode
   std::uint32_t safety;  // SafetyState
   std::uint32_t cycle;

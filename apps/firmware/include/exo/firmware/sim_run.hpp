@@ -1,0 +1,63 @@
+// Runs one scenario of config/scenarios/ through the firmware: SimHal (CVODE plant) + AssistTick
+// + Learner on the executive with the virtual clock (lock-step, deterministic) or the monotonic
+// clock (--realtime). `exo sim`, `exo ablation` and the integration tests all use this.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "exo/core/executive.hpp"
+#include "exo/strategy/learner.hpp"
+
+namespace exo::firmware {
+
+struct SimRunOptions {
+  std::filesystem::path scenario;
+  std::filesystem::path out;  // empty: write no files
+  std::filesystem::path config_dir;
+  std::filesystem::path model;  // empty: config_dir/models/exo_model.bin
+  std::optional<std::uint64_t> seed;
+  std::optional<double> duration_s;
+  std::optional<std::string> search_space;  // override [protocol] search_space (ablation)
+  std::optional<std::string> assist_law;    // override [protocol] assist_law (ablation)
+  bool realtime = false;
+  bool progress = true;
+  bool plots = true;
+  std::uint32_t log_every = 10;  // telemetry decimation (ticks per logged record)
+};
+
+struct SimRunResult {
+  std::string scenario;
+  std::string search_space, assist_law;
+  std::uint64_t seed = 0;
+  exo::strategy::LearnerStats learner;
+  exo::core::RunReport exec;
+  bool converged = false;
+  std::uint64_t cycles_to_converge = 0;
+  std::uint32_t updates = 0;
+  // Over the ASSIST cycles after convergence (tracking error = θh − θe, as in the paper's plots).
+  std::uint64_t assist_cycles = 0;
+  double rms_tracking_deg = 0.0;
+  double rms_force_n = 0.0;
+  double max_abs_force_after_convergence_n = 0.0;
+  double frac_force_within_2n = 0.0;  // share of logged ASSIST samples with |F_int| <= 2 N
+  std::uint64_t allocations_in_loop = 0;
+  std::uint64_t telemetry_dropped = 0;
+  std::uint64_t reports_dropped = 0;
+  std::string safety_state, fault_reason;
+  std::uint64_t fault_tick = 0;
+  double wall_s = 0.0, sim_s = 0.0;
+  std::vector<exo::strategy::CycleLog> cycles;
+  std::vector<exo::strategy::UpdateLog> updates_log;
+};
+
+SimRunResult run_sim(const SimRunOptions& opt);
+
+// summary.json / summary.md / cycles.csv / updates.csv into opt.out, then the plots.
+void write_sim_outputs(const SimRunOptions& opt, const SimRunResult& r);
+std::string summary_json(const SimRunResult& r);
+
+}  // namespace exo::firmware

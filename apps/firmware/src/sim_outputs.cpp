@@ -1,0 +1,112 @@
+// Files written by `exo sim`: cycles.csv, updates.csv, summary.json, summary.md, plots.
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "exo/firmware/sim_run.hpp"
+
+namespace exo::firmware {
+
+namespace {
+struct PaperRow {
+  const char* scenario;
+  const char* cycles;
+  const char* updates;
+  const char* rms_deg;
+  const char* rms_force;
+  const char* force_band;
+};
+// Paper §III and §IV-C (Figs. 3-14, Table III).
+constexpr PaperRow kPaper[] = {
+    {"paper_sim", "~90", "18", "0.81", "—", "—"},
+    {"exp1_0p1hz", "~190", "38", "1.43", "1.05", "[-2, 2] N"},
+    {"exp2_0p2hz", "~200", "40", "1.95", "1.49", "mostly [-2, 2] N"},
+};
+
+const PaperRow* paper_row(const std::string& name) {
+  for (const auto& p : kPaper) {
+    if (name == p.scenario) return &p;
+  }
+  return nullptr;
+}
+
+std::ofstream open(const std::filesystem::path& p) {
+  std::ofstream f(p);
+  if (!f) throw std::runtime_error("cannot write " + p.string());
+  f.precision(10);
+  return f;
+}
+}  // namespace
+
+void write_sim_outputs(const SimRunOptions& opt, const SimRunResult& r) {
+  if (opt.out.empty()) return;
+  {
+    auto f = open(opt.out / "cycles.csv");
+    f << "cycle [1],mode [enum],phase [enum],policy_id [1],valid [bool],cost [1],period [s],"
+         "freq [Hz],amp [rad],rms_track [rad],rms_force [N],max_abs_force [N]\n";
+    for (const auto& c : r.cycles) {
+      const auto& p = c.report;
+      f << p.cycle << ',' << static_cast<int>(p.mode) << ',' << static_cast<int>(c.phase) << ','
+        << p.policy_id << ',' << (p.valid ? 1 : 0) << ',' << p.cost << ',' << p.period_s << ','
+        << p.freq_hz << ',' << p.amp_rad << ',' << p.rms_track_rad << ',' << p.rms_force_n << ','
+        << p.max_abs_force_n << '\n';
+    }
+  }
+  {
+    auto f = open(opt.out / "updates.csv");
+    f << "update [1],cycle [1],batch_cost [1],best_cost [1]";
+    const std::size_t dim = r.updates_log.empty() ? 0 : r.updates_log.front().mean.size();
+    const std::size_t shown = std::min<std::size_t>(dim, 32);
+    for (std::size_t i = 0; i < shown; ++i) f << ",z" << i + 1 << " [1]";
+    f << '\n';
+    for (const auto& u : r.updates_log) {
+      f << u.update << ',' << u.cycle << ',' << u.batch_cost << ',' << u.best_cost;
+      for (std::size_t i = 0; i < shown; ++i) f << ',' << u.mean[i];
+      f << '\n';
+    }
+  }
+  {
+    auto f = open(opt.out / "summary.json");
+    f << summary_json(r);
+  }
+  {
+    auto f = open(opt.out / "summary.md");
+    const PaperRow* p = paper_row(r.scenario);
+    auto paper = [&](const char* v) { return p != nullptr ? v : "—"; };
+    f << "### " << r.scenario << " (seed " << r.seed << ", search space " << r.search_space
+      << ", assist law " << r.assist_law << ")\n\n"
+      << "| quantity | ours | paper |\n|---|---|---|\n"
+      << "| converged (R < η) | " << (r.converged ? "yes" : "no") << " | yes |\n"
+      << "| gait cycles to converge | " << r.cycles_to_converge << " | "
+      << paper(p ? p->cycles : "") << " |\n"
+      << "| PI²-CMA updates | " << r.updates << " | " << paper(p ? p->updates : "") << " |\n"
+      << "| RMS tracking error θh − θe after convergence [deg] | " << r.rms_tracking_deg << " | "
+      << paper(p ? p->rms_deg : "") << " |\n"
+      << "| RMS interaction force after convergence [N] | " << r.rms_force_n << " | "
+      << paper(p ? p->rms_force : "") << " |\n"
+      << "| max abs F_int after convergence [N] | " << r.max_abs_force_after_convergence_n << " | "
+      << paper(p ? p->force_band : "") << " |\n"
+      << "| ASSIST cycles after convergence | " << r.assist_cycles << " | |\n"
+      << "| relearn events | " << r.learner.relearn_events << " | |\n"
+      << "| rollouts run / refused by screening / over force bound | " << r.learner.rollouts_run
+      << " / " << r.learner.rollouts_rejected << " / " << r.learner.rollouts_unsafe_run << " | |\n"
+      << "| allocations on the RT thread in the loop | " << r.allocations_in_loop << " | |\n"
+      << "| safety state at end (reason) | " << r.safety_state << " (" << r.fault_reason
+      << ") | |\n"
+      << "| simulated / wall time [s] | " << r.sim_s << " / " << r.wall_s << " | |\n";
+  }
+  if (opt.plots) {
+    const std::string script = std::string(EXO_SOURCE_DIR) + "/apps/plots/plot_sim.py";
+    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + opt.out.string() + "'";
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "warning: plotting failed (%s); CSV and summaries are complete\n",
+                   cmd.c_str());
+    }
+  }
+}
+
+}  // namespace exo::firmware
