@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "exo/core/virtual_clock.hpp"
@@ -19,8 +21,14 @@ int main(int argc, char** argv) {
   std::string scenario = std::string(EXO_CONFIG_DIR) + "/scenarios/exp1_0p1hz.toml";
   double sim_s = 200.0;
   bool reference = true;
+  std::vector<std::pair<std::string, double>> overrides;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc)
+    if (!std::strcmp(argv[i], "--set") && i + 1 < argc) {
+      const std::string kv = argv[++i];
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) return 2;
+      overrides.emplace_back(kv.substr(0, eq), std::stod(kv.substr(eq + 1)));
+    } else if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc)
       scenario = argv[++i];
     else if (!std::strcmp(argv[i], "--sim-s") && i + 1 < argc)
       sim_s = std::stod(argv[++i]);
@@ -31,7 +39,32 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const exo::sim::SimScenario sc = exo::sim::load_sim_scenario_file(scenario);
+  exo::sim::SimScenario sc = exo::sim::load_sim_scenario_file(scenario);
+  for (const auto& [k, v] : overrides) {
+    auto& ip = sc.integrator;
+    if (k == "rtol")
+      ip.rtol = v;
+    else if (k == "atol")
+      ip.atol = v;
+    else if (k == "max_order")
+      ip.max_order = static_cast<int>(v);
+    else if (k == "max_step_s")
+      ip.max_step_s = v;
+    else if (k == "input_filter_rate_s")
+      ip.input_filter_rate_s = v;
+    else if (k == "max_nonlin_iters")
+      ip.max_nonlin_iters = static_cast<int>(v);
+    else if (k == "nonlin_conv_coef")
+      ip.nonlin_conv_coef = v;
+    else if (k == "fixed_step_eta_max")
+      ip.fixed_step_eta_max = v;
+    else if (k == "bdf")
+      ip.method = v != 0.0 ? "bdf" : "adams";
+    else {
+      std::fprintf(stderr, "unknown --set key %s\n", k.c_str());
+      return 2;
+    }
+  }
   constexpr std::int64_t kTickNs = 1'000'000;
   const long n = std::lround(sim_s * 1000.0);
   std::vector<double> u(static_cast<std::size_t>(n)), th_e(u.size()), th_h(u.size());
@@ -43,6 +76,8 @@ int main(int argc, char** argv) {
   exo::SensorFrame f;
   exo::CommandFrame c;
   c.mode = exo::CommandMode::kTorque;
+  timespec c0{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
   const auto w0 = std::chrono::steady_clock::now();
   for (long k = 0; k < n; ++k) {
     clock.advance_ns(kTickNs);
@@ -56,6 +91,10 @@ int main(int argc, char** argv) {
     u[static_cast<std::size_t>(k)] = hal.truth().tau_cmd;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  timespec c1{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+  const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) +
+                     static_cast<double>(c1.tv_nsec - c0.tv_nsec) * 1e-9;
   const auto st = hal.integrator_stats();
 
   double max_err = -1.0;
@@ -77,19 +116,25 @@ int main(int argc, char** argv) {
     }
   }
   const double rtf = sim_s / wall;
-  std::printf("scenario %s, %s rtol %g max_order %d\n", scenario.c_str(),
-              sc.integrator.method.c_str(), sc.integrator.rtol, sc.integrator.max_order);
-  std::printf("%.0f s simulated in %.3f s wall: %.0fx real time; %.3f steps, %.3f rhs per tick\n",
-              sim_s, wall, rtf, static_cast<double>(st.steps) / static_cast<double>(n),
-              static_cast<double>(st.rhs_evals) / static_cast<double>(n));
-  if (reference) std::printf("max |theta - RK4(10 us)| = %.3g rad\n", max_err);
+  const double dn = static_cast<double>(n);
+  const auto& ip = sc.integrator;
+  std::printf("scenario %s, %s rtol %g atol %g max_order %d input_filter_rate %g 1/s\n",
+              scenario.c_str(), ip.method.c_str(), ip.rtol, ip.atol, ip.max_order,
+              ip.input_filter_rate_s);
   std::printf(
-      "{\"realtime_factor\": %.1f, \"sim_s\": %.3f, \"wall_s\": %.6f, \"us_per_tick\": %.4f, "
+      "%.0f s simulated in %.3f s wall (%.3f s thread CPU): %.0fx real time wall, %.0fx CPU; "
+      "%.3f steps, %.3f rhs per tick; %ld error-test fails, %ld conv fails, last order %d\n",
+      sim_s, wall, cpu, rtf, sim_s / cpu, static_cast<double>(st.steps) / dn,
+      static_cast<double>(st.rhs_evals) / dn, st.err_test_fails, st.conv_fails, st.last_order);
+  if (reference) std::printf("max |theta - RK4(10 us)| = %.3g rad over %.0f s\n", max_err, sim_s);
+  std::printf(
+      "{\"realtime_factor\": %.1f, \"sim_s\": %.3f, \"wall_s\": %.6f, \"cpu_s\": %.6f, "
+      "\"realtime_factor_cpu\": %.1f, \"us_per_tick\": %.4f, \"cpu_us_per_tick\": %.4f, "
       "\"max_err_rad\": %.3g, \"steps_per_tick\": %.4f, \"rhs_per_tick\": %.4f, "
-      "\"method\": \"%s\", \"rtol\": %g}\n",
-      rtf, sim_s, wall, wall / static_cast<double>(n) * 1e6, max_err,
-      static_cast<double>(st.steps) / static_cast<double>(n),
-      static_cast<double>(st.rhs_evals) / static_cast<double>(n), sc.integrator.method.c_str(),
-      sc.integrator.rtol);
+      "\"err_test_fails\": %ld, \"method\": \"%s\", \"rtol\": %g, \"atol\": %g, "
+      "\"max_order\": %d, \"input_filter_rate_s\": %g}\n",
+      rtf, sim_s, wall, cpu, sim_s / cpu, wall / dn * 1e6, cpu / dn * 1e6, max_err,
+      static_cast<double>(st.steps) / dn, static_cast<double>(st.rhs_evals) / dn, st.err_test_fails,
+      ip.method.c_str(), ip.rtol, ip.atol, ip.max_order, ip.input_filter_rate_s);
   return 0;
 }

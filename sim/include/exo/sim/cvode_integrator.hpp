@@ -2,9 +2,16 @@
 //
 // One CVode call per tick: CVodeSetStopTime(t_{k+1}) + CVode(CV_NORMAL), so the solver never
 // steps past the tick boundary (a ZOH input makes the RHS piecewise) while it keeps its Nordsieck
-// history across ticks. The history stays valid because the torque enters through the exact
-// motor lag (τm continuous, only its slope changes at a tick). reinit() is for real
-// discontinuities only (τm jumps: drive disabled, actuator loss, zero-lag torque steps).
+// history across ticks. reinit() is for real discontinuities only (τm jumps: drive disabled,
+// actuator loss, zero-lag torque steps).
+//
+// Input-deviation coordinates (input_filter_rate_s > 0, docs/sim.md §3): CVODE does not integrate
+// (θe, θ̇e) but z = (θe − pθ, θ̇e − pω), where p is the closed-form response of a critically
+// damped filter  I_e p̈ + 2a I_e ṗ + a² I_e p = τm(t)  to the tick's motor torque. The motor
+// torque, whose slope jumps at every tick when the command changes, then drops out of the ODE
+// CVODE sees (ż_ω = (σ(t) + g(y))/I_e with σ = I_e(2a pω + a² pθ) one order smoother and
+// ≈ 2a·h smaller at a tick), so the multistep history stays valid across ticks. The transform is
+// exact; p is bounded (|pθ| ≈ |τm|/(I_e a²)).
 // All SUNDIALS objects are created in the constructor; advance_to() does not allocate.
 #pragma once
 
@@ -21,11 +28,15 @@ namespace exo::sim {
 
 struct IntegratorParams {
   std::string method = "adams";  // "adams" (fixed-point) | "bdf" (Newton, dense)
-  double rtol = 1.0e-6;
+  double rtol = 1.0e-5;
   double atol = 1.0e-8;
   int max_order = 5;
   double max_step_s = 1.0e-3;        // 0 = unlimited (tstop still bounds every step)
   double reinit_threshold_nm = 0.5;  // zero-lag actuator: reinit when |Δτ| exceeds this
+  double input_filter_rate_s = 5.0;  // a (1/s) of the input-deviation transform; 0 = off
+  int max_nonlin_iters = 3;          // CVodeSetMaxNonlinIters
+  double nonlin_conv_coef = 0.1;     // CVodeSetNonlinConvCoef
+  double fixed_step_eta_max = 1.5;   // CVodeSetEtaFixedStepBounds(0, this): keep h if eta below
   void validate() const;
 };
 
@@ -36,6 +47,9 @@ struct IntegratorStats {
   long rhs_evals = 0;
   long reinits = 0;
   long failures = 0;
+  long err_test_fails = 0;  // since the last reinit (CVODE zeroes its counters there)
+  long conv_fails = 0;      // nonlinear-solver convergence failures, since the last reinit
+  int last_order = 0;
 };
 
 class CvodeIntegrator {
@@ -47,7 +61,7 @@ class CvodeIntegrator {
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
   // Input used by the RHS until the next call (the caller owns the ZOH logic).
-  void set_input(const TickInput& in) noexcept { input_ = in; }
+  void set_input(const TickInput& in) noexcept;
   const TickInput& input() const noexcept { return input_; }
   // Integrate to t_stop (> t()). Returns false if CVODE failed (state left at the last good t).
   bool advance_to(double t_stop) noexcept;
@@ -59,9 +73,24 @@ class CvodeIntegrator {
   IntegratorStats stats() const noexcept;
 
  private:
+  friend struct CvodeRhs;
+  // Closed-form filter response p(t) over the current input (see the header comment).
+  struct InputFilter {
+    double a = 0.0, a2 = 0.0, ie = 1.0;
+    double ta = 0.0;            // anchor time (set_input)
+    double beta = 0.0;          // 1/T of the motor lag (0: no exponential term)
+    double pu = 0.0, pd = 0.0;  // particular part: pu + pd e^{-beta s}
+    double c1 = 0.0, c2 = 0.0;  // homogeneous part: (c1 + c2 s) e^{-a s}
+    double u = 0.0, d = 0.0;    // τm = u + d e^{-beta s}
+    void eval(double t, double& pth, double& pom, double& tau) const noexcept;
+    void rebase(double t, double tau_u, double tau_d, double lag_s) noexcept;
+  };
+  void to_z(const PlantState& y, double t, double* z) const noexcept;
   const KneePlant& plant_;
   IntegratorParams p_;
   TickInput input_{};
+  InputFilter filt_{};
+  bool transform_ = false;
   PlantState y_{};
   double t_ = 0.0;
   void* ctx_ = nullptr;  // SUNContext
