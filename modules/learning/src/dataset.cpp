@@ -76,4 +76,33 @@ Dataset augment(const Gpr& gpr, const Eigen::MatrixXd& Q) {
   return s;
 }
 
+Dataset augment(const Gpr& gpr, const Eigen::MatrixXd& Q, const Dataset& demos, double scale,
+                std::uint64_t seed) {
+  Dataset s = augment(gpr, Q);
+  if (scale <= 0.0 || demos.size() < 2) return s;
+  const Eigen::MatrixXd Y = demos.outputs();
+  const auto n = Y.rows(), m = Y.cols();
+  Eigen::MatrixXd R(n, m);
+  Eigen::VectorXd out(m);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::VectorXd q = demos.query.row(i).transpose();
+    gpr.predict({q.data(), 2}, {out.data(), static_cast<std::size_t>(m)});
+    R.row(i) = Y.row(i) - out.transpose();
+  }
+  const Eigen::MatrixXd C = R.transpose() * R / static_cast<double>(n - 1);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
+  const Eigen::MatrixXd A =
+      es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  Rng rng(seed);
+  Eigen::VectorXd e(m);
+  for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+    for (Eigen::Index j = 0; j < m; ++j) e(j) = rng.normal();
+    const Eigen::VectorXd dv = scale * (A * e);
+    s.theta.row(i) += dv.head(m - 1).transpose();
+    s.goal(i) += dv(m - 1);
+  }
+  s.labels.assign(static_cast<std::size_t>(Q.rows()), "gpr+residual");
+  return s;
+}
+
 }  // namespace exo::learning

@@ -67,6 +67,14 @@ constexpr Int kM{
     "samples", "-", 10, 100000, 2000, "M synthetic queries", "docs/algorithms.md §5 (2000-5000)"};
 constexpr Num kMargin{"margin", "fraction", 0.0, 1.0, 0.05, "widening of the observed (A, f) box"};
 constexpr Str kDesign{"design", "lhs", "query design", "lhs|grid"};
+constexpr Num kResidual{"residual_scale",
+                        "-",
+                        0.0,
+                        10.0,
+                        1.0,
+                        "scale of the demo residual scatter (N(0, Σ_res)) added to each GPR mean; "
+                        "0 = GPR mean only",
+                        "design choice, docs/learning.md"};
 constexpr Int kAugSeed{"seed", "-", 0, INT64_MAX, 7, "seed of the Latin hypercube"};
 // [autoencoder]
 constexpr NumList kHidden{"hidden",
@@ -131,6 +139,7 @@ TrainParams load_train(exo::cfg::Section& root) {
     t.augment.margin = s.get(kMargin);
     t.augment.design = s.get(kDesign);
     t.augment.seed = static_cast<std::uint64_t>(s.get(kAugSeed));
+    t.augment.residual_scale = s.get(kResidual);
     s.finish();
   }
   {

@@ -65,7 +65,7 @@ TrainResult train_pipeline(const TrainParams& P, const std::filesystem::path& co
   query_box(m.dataset, P.augment.margin, lo, hi);
   const Eigen::MatrixXd Q =
       design_queries(lo, hi, P.augment.samples, P.augment.design, P.augment.seed);
-  out.synthetic = augment(m.gpr, Q);
+  out.synthetic = augment(m.gpr, Q, m.dataset, P.augment.residual_scale, P.augment.seed + 1);
   report("augment", 1.0, std::to_string(Q.rows()) + " synthetic samples");
 
   // Held-out test split of the synthetic set for Table I (never seen by AE training or PCA).

@@ -34,4 +34,11 @@ void query_box(const Dataset& d, double margin, Eigen::Vector2d& lo, Eigen::Vect
 // Synthetic data set: GPR mean at every query (rows of Q). The goal column is split off.
 Dataset augment(const Gpr& gpr, const Eigen::MatrixXd& Q);
 
+// Same, plus demonstration-to-demonstration variability: every synthetic sample gets an
+// independent draw from N(0, Σ_res), Σ_res the covariance of the residuals of the real
+// demonstrations about the GPR mean (output units, all weights jointly, so the scatter has the
+// shapes seen between real cycles at the same query — e.g. right vs left knee). Seeded.
+Dataset augment(const Gpr& gpr, const Eigen::MatrixXd& Q, const Dataset& demos, double scale,
+                std::uint64_t seed);
+
 }  // namespace exo::learning

@@ -26,6 +26,8 @@ struct AugmentParams {
   double margin = 0.05;        // widening of the observed (A, f) box, fraction of its size
   std::string design = "lhs";  // lhs | grid
   std::uint64_t seed = 7;
+  // Scale of the demonstration residual scatter added to each GPR mean (0: GPR mean only).
+  double residual_scale = 1.0;
 };
 
 struct TrainParams {
