@@ -154,6 +154,10 @@ void TdeCfontsm::reset(double q, double qd, double tau_applied) noexcept {
   input_fault_ = false;
 }
 
+void TdeCfontsm::set_applied(double tau_applied) noexcept {
+  tau1_ = clamp_abs(tau_applied, p_.torque_limit_nm);
+}
+
 double TdeCfontsm::step(const ControlInput& in) noexcept {
   if (!(std::isfinite(in.q) && std::isfinite(in.qd) && std::isfinite(in.q_d) &&
         std::isfinite(in.qd_d) && std::isfinite(in.qdd_d))) {

@@ -96,6 +96,9 @@ void AssistTick::take_next_policy() noexcept {
   PolicyMsg m;
   if (!ch_.policies.try_pop(m)) return;  // keep the running policy
   dmp_.set_policy(m.policy);
+  // The first trajectory starts from where the wearer is (bumpless): until then the DMP had no
+  // policy and its state says nothing.
+  if (!have_policy_) dmp_.reset(ref_angle_now_, ref_vel_now_);
   have_policy_ = true;
   policy_id_ = m.id;
   if (m.mode != mode_) {
@@ -119,6 +122,8 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   const double a = 1.0 - std::exp(-kTwoPi * kAccelFilterHz * dt);
   const double ref_th = ref_angle_.step(th);
   const double ref_dth = ref_vel_.step(dth);
+  ref_angle_now_ = ref_th;
+  ref_vel_now_ = ref_dth;
   ddtheta_h_ = ref_acc_.step((ref_dth - prev_dtheta_h_) / dt);
   prev_dtheta_h_ = ref_dth;
 
@@ -170,7 +175,12 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   th_max_ = std::max(th_max_, th);
   ++cycle_ticks_;
 
-  // 5. Safety has the last word on the command.
+  // 5. Slew limit: the controller never asks for a torque step the supervisor would refuse
+  //    (startup with an offset between wearer and exo, a policy switch, a mode change).
+  const double max_step = cfg_.protocol.slew_fraction * cfg_.safety.torque_rate_max_nm_s * dt;
+  tau = std::clamp(tau, last_tau_ - max_step, last_tau_ + max_step);
+
+  // 6. Safety has the last word on the command.
   out.n_joints = 1;
   out.tick = ti.tick;
   out.mode = CommandMode::kTorque;
@@ -189,11 +199,11 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
     torque_started_ = safety_.request(safety_state_for(mode_));
   }
   const exo::core::SafetyState st = safety_.process(si, out);
-  if (out.torque_nm[0] != tau) {
-    // The supervisor overrode the command: TDE must see the torque actually applied, or its
-    // delayed-torque term winds up and jumps when torque is allowed again.
-    ctl_.reset(qe, dqe, out.torque_nm[0]);
-  }
+  const double applied = out.mode == CommandMode::kTorque ? out.torque_nm[0] : 0.0;
+  // TDE must subtract the torque really applied (slew limit, supervisor override), or its
+  // delayed-torque term winds up and jumps when torque is allowed again.
+  ctl_.set_applied(applied);
+  last_tau_ = applied;
   if (st == exo::core::SafetyState::kFault || st == exo::core::SafetyState::kSafeStop) {
     bad_cycle_ = true;
   }

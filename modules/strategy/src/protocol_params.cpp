@@ -57,6 +57,12 @@ constexpr Num kZfHz{"zero_force_filter_hz",
                     200.0,
                     10.0,
                     "low-pass cut-off of the measured human motion (zero-force reference)"};
+constexpr Num kSlew{"slew_fraction",
+                    "-",
+                    0.05,
+                    0.95,
+                    0.5,
+                    "torque steps limited to this fraction of safety.torque_rate_max_nm_s"};
 }  // namespace
 
 ProtocolParams load_protocol(exo::cfg::Section& s) {
@@ -76,6 +82,7 @@ ProtocolParams load_protocol(exo::cfg::Section& s) {
   p.max_rollout_deviation_rad = s.get(kDev);
   p.max_resample = static_cast<std::uint32_t>(s.get(kResample));
   p.zero_force_filter_hz = s.get(kZfHz);
+  p.slew_fraction = s.get(kSlew);
   p.policy_switch_delay_ticks = static_cast<std::uint32_t>(s.get(kSwitch));
   s.finish();
   return p;

@@ -59,6 +59,9 @@ class TdeCfontsm {
   // applied torque is tau_applied, the fractional memory is empty and N̂ starts at tau_applied.
   void reset(double q, double qd, double tau_applied) noexcept;
   void reset(double q, double qd) noexcept { reset(q, qd, 0.0); }
+  // The torque actually applied after the last step() differs from its output (a slew limiter
+  // or the safety supervisor changed it): the next TDE step must subtract what was applied.
+  void set_applied(double tau_applied) noexcept;
 
   // One control period. Returns the saturated torque [N·m]. Non-finite input: returns 0 N·m,
   // leaves the state untouched and sets input_fault().

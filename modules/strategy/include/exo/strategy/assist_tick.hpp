@@ -72,8 +72,8 @@ class AssistTick {
   exo::control::VelocityEstimator vel_;
   // Zero-force reference: the wearer's measured motion, low-passed so IMU noise does not reach
   // the torque (2nd-order Butterworth; at 10 Hz its lag costs < 0.5° at 0.2 Hz gait).
-  exo::control::LowPass2 ref_angle_, ref_vel_,
-      ref_acc_;  // θ̇e from the encoder angle (the HAL's is a raw difference)
+  exo::control::LowPass2 ref_angle_, ref_vel_, ref_acc_;
+  double ref_angle_now_ = 0.0, ref_vel_now_ = 0.0;
   exo::core::SafetySupervisor safety_;
   exo::learning::CycleCost cost_;
 
@@ -93,7 +93,9 @@ class AssistTick {
   double prev_dtheta_h_ = 0.0, ddtheta_h_ = 0.0;
   double prev_dtheta_e_ = 0.0, ddtheta_e_ = 0.0;
   bool bad_cycle_ = false;
-  bool torque_started_ = false;  // IDLE -> ZERO_FORCE once after start; never after a fault
+  bool torque_started_ = false;
+  double last_tau_ = 0.0;  // torque applied on the previous tick  // IDLE -> ZERO_FORCE once after
+                           // start; never after a fault
   // Learner heartbeat as the supervisor sees it: it advances every tick while the learner owes
   // no cycle report, and freezes while one waits unanswered (a hung or crashed learner).
   std::uint64_t learner_heartbeat_ = 0;

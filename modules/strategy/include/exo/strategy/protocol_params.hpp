@@ -41,6 +41,8 @@ struct ProtocolParams {
   std::uint32_t max_resample = 20;
   // Cut-off of the low-pass on the measured human motion used as the zero-force reference.
   double zero_force_filter_hz = 10.0;
+  // Commanded torque steps are limited to this fraction of the supervisor's torque-rate limit.
+  double slew_fraction = 0.5;
   // Ticks after the cycle boundary at which the next policy is taken (learner answer time).
   std::uint32_t policy_switch_delay_ticks = 20;
 };
