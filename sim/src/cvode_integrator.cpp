@@ -50,6 +50,14 @@ struct CvodeRhs {
     dz[0] = z[1];
     return 0;
   }
+  static int weights(N_Vector y, N_Vector ewt, void* user) {
+    auto* d = static_cast<const CvodeRhs*>(user);
+    const double rtol = d->self->p_.rtol, atol = d->self->p_.atol;
+    const double* yy = NV_DATA_S(y);
+    double* w = NV_DATA_S(ewt);
+    for (std::size_t i = 0; i < kPlantStates; ++i) w[i] = 1.0 / (rtol * std::abs(yy[i]) + atol);
+    return 0;
+  }
   struct InputSigma {
     double sigma;
     TickInput as_input() const noexcept { return TickInput{0.0, sigma, sigma, 0.0}; }
@@ -120,9 +128,11 @@ CvodeIntegrator::CvodeIntegrator(const KneePlant& plant, const IntegratorParams&
   if (mem == nullptr) throw std::runtime_error("CVODE: CVodeCreate failed");
   mem_ = mem;
   check(CVodeInit(mem, transform_ ? CvodeRhs::deviation : CvodeRhs::plain, t0, y), "CVodeInit");
-  check(CVodeSStolerances(mem, p_.rtol, p_.atol), "CVodeSStolerances");
   auto* ud = new CvodeRhs{this};
   check(CVodeSetUserData(mem, ud), "CVodeSetUserData");
+  // Error weights 1/(rtol |y_i| + atol) written through the data pointer: the same weights as
+  // CVodeSStolerances without its four generic vector calls per step.
+  check(CVodeWFtolerances(mem, CvodeRhs::weights), "CVodeWFtolerances");
   check(CVodeSetMaxOrd(mem, p_.max_order), "CVodeSetMaxOrd");
   if (p_.max_step_s > 0.0) check(CVodeSetMaxStep(mem, p_.max_step_s), "CVodeSetMaxStep");
   check(CVodeSetMaxNumSteps(mem, 100000), "CVodeSetMaxNumSteps");
@@ -252,7 +262,7 @@ constexpr Num kRtol{"rtol",
 constexpr Num kAtol{"atol",          "rad, rad/s", 1e-14, 1e-3, 1e-8, "CVODE absolute tolerance",
                     "docs/sim.md §3"};
 constexpr Int kMaxOrd{
-    "max_order", "", 1, 12, 5, "maximum method order (bdf: <= 5)", "docs/sim.md §3 (measured)"};
+    "max_order", "", 1, 12, 3, "maximum method order (bdf: <= 5)", "docs/sim.md §3 (measured)"};
 constexpr Num kMaxStep{"max_step_s",
                        "s",
                        0.0,

@@ -33,8 +33,10 @@ struct RunResult {
 
 // Runs CVODE and RK4 side by side for `seconds`, each with its own closed-loop PD command and
 // the same exact motor lag, and returns the max angle difference.
+// `noise_nm` adds the same seeded uniform torque noise to both commands, as a PD on noisy,
+// quantized measurements does (the command then changes at random every tick).
 RunResult compare_to_rk4(const PlantParams& pp, const HumanParams& hp, const IntegratorParams& ip,
-                         double seconds, bool reinit_each_tick) {
+                         double seconds, bool reinit_each_tick, double noise_nm = 0.0) {
   const KneePlant plant = make_plant(pp, hp);
   PlantState y0{0.3, 0.0, 0.35, 0.0};
   CvodeIntegrator cv(plant, ip, y0, 0.0);
@@ -43,15 +45,20 @@ RunResult compare_to_rk4(const PlantParams& pp, const HumanParams& hp, const Int
   TickInput in_rk = in_cv;
   RunResult r;
   const long n = std::lround(seconds / kTick);
+  std::uint64_t rng = 0x9e3779b97f4a7c15ull;
   for (long k = 0; k < n; ++k) {
+    rng ^= rng << 13;  // xorshift64: test-local, identical for both integrators
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    const double noise = noise_nm * (2.0 * static_cast<double>(rng >> 11) * 0x1.0p-53 - 1.0);
     const double t0 = static_cast<double>(k) * kTick;
     const double t1 = static_cast<double>(k + 1) * kTick;
     const double tau_cv = in_cv.motor_torque(t0);
-    in_cv =
-        TickInput{t0, tau_cv, std::clamp(pd_torque(cv.state()), -40.0, 40.0), pp.actuator.lag_s};
+    in_cv = TickInput{t0, tau_cv, std::clamp(pd_torque(cv.state()) + noise, -40.0, 40.0),
+                      pp.actuator.lag_s};
     const double tau_rk = in_rk.motor_torque(t0);
-    in_rk =
-        TickInput{t0, tau_rk, std::clamp(pd_torque(rk.state()), -40.0, 40.0), pp.actuator.lag_s};
+    in_rk = TickInput{t0, tau_rk, std::clamp(pd_torque(rk.state()) + noise, -40.0, 40.0),
+                      pp.actuator.lag_s};
     if (reinit_each_tick) cv.reinit(t0, cv.state());
     cv.set_input(in_cv);
     rk.set_input(in_rk);
@@ -62,6 +69,11 @@ RunResult compare_to_rk4(const PlantParams& pp, const HumanParams& hp, const Int
   }
   r.steps = cv.stats().steps;
   return r;
+}
+
+IntegratorParams plain_coordinates(IntegratorParams ip) {
+  ip.input_filter_rate_s = 0.0;  // CVODE integrates θe, θ̇e themselves
+  return ip;
 }
 
 IntegratorParams tight(const char* method) {
@@ -111,6 +123,49 @@ TEST(PlantIntegration, ZeroLagActuatorStillMatchesRk4) {
   const RunResult r = compare_to_rk4(pp, HumanParams{}, tight("adams"), 10.0, false);
   std::printf("zero lag, tstop only: max |Δθ| = %.3g rad\n", r.max_err);
   EXPECT_LT(r.max_err, 1e-6);
+}
+
+TEST(PlantIntegration, PlainCoordinatesStillMatchRk4Within1e6RadOver10s) {
+  // The input-deviation transform can be switched off; that path must stay exact too.
+  const RunResult r =
+      compare_to_rk4(PlantParams{}, HumanParams{}, plain_coordinates(tight("adams")), 10.0, false);
+  std::printf("adams, plain coordinates: max |Δθ| = %.3g rad, %ld steps\n", r.max_err, r.steps);
+  EXPECT_LT(r.max_err, 1e-6);
+}
+
+TEST(PlantIntegration, NoisyCommandDeviationCoordinatesKeepOneStepPerTickAndAccuracy) {
+  // A command that jumps at random every tick (±0.1 N·m, like a PD on quantized, noisy
+  // measurements) kinks τm's slope at every tick boundary. In plain coordinates the Adams
+  // history straddles those kinks and CVODE rejects steps; with the filter response p(t)
+  // subtracted the kink leaves the ODE (docs/sim.md §3). Both against RK4 at 10 µs.
+  const IntegratorParams def{};
+  const RunResult dev = compare_to_rk4(PlantParams{}, HumanParams{}, def, 10.0, false, 0.1);
+  const RunResult plain =
+      compare_to_rk4(PlantParams{}, HumanParams{}, plain_coordinates(def), 10.0, false, 0.1);
+  IntegratorParams old = plain_coordinates(def);
+  old.rtol = 1e-6;  // the previous default
+  const RunResult prev = compare_to_rk4(PlantParams{}, HumanParams{}, old, 10.0, false, 0.1);
+  std::printf(
+      "noisy command, 10 s: deviation coords %.3g rad %ld steps; plain %.3g rad %ld steps; "
+      "plain rtol 1e-6 %.3g rad %ld steps\n",
+      dev.max_err, dev.steps, plain.max_err, plain.steps, prev.max_err, prev.steps);
+  EXPECT_LT(dev.max_err, 1e-5);
+  EXPECT_LE(dev.max_err, prev.max_err);  // at least as accurate as the old default
+  EXPECT_LT(dev.steps, 12000);           // ≈ one internal step per 1 ms tick
+  EXPECT_GT(plain.steps, 2 * dev.steps);
+}
+
+TEST(PlantIntegration, DeviationCoordinatesExactWithZeroLagAndAfterReinit) {
+  // Zero lag: τm itself steps each tick (no exponential term in p); a restart every tick
+  // re-anchors z = y − p(t) at a point where p is continuous.
+  PlantParams pp;
+  pp.actuator.lag_s = 0.0;
+  const RunResult zl = compare_to_rk4(pp, HumanParams{}, tight("adams"), 5.0, false, 0.1);
+  const RunResult re = compare_to_rk4(PlantParams{}, HumanParams{}, tight("adams"), 2.0, true, 0.1);
+  std::printf("deviation coords: zero lag %.3g rad, reinit each tick %.3g rad\n", zl.max_err,
+              re.max_err);
+  EXPECT_LT(zl.max_err, 1e-6);
+  EXPECT_LT(re.max_err, 1e-6);
 }
 
 TEST(PlantEnergy, UnforcedDampedSystemNeverGainsEnergy) {

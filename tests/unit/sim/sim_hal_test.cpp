@@ -129,7 +129,16 @@ TEST(SimHalDeterminism, SameSeedIsBitIdenticalOtherSeedDiffers) {
 }
 
 TEST(SimHalHuman, CycleAmplitudesVaryAndTheMotionFollowsThem) {
-  const SimScenario sc = load_sim_scenario_file(scen("exp2_0p2hz.toml"));
+  // The intent model is pinned here (sine, 20° ± 15 %, 0.2 Hz), independent of how the
+  // experiment files choose their [human] table.
+  SimScenario sc = load_sim_scenario_file(scen("exp2_0p2hz.toml"));
+  sc.human.motion = "sine";
+  sc.human.frequency_hz = 0.2;
+  sc.human.amplitude_rad = 20.0 * M_PI / 180.0;
+  sc.human.amplitude_cv = 0.15;
+  sc.human.center_rad = 30.0 * M_PI / 180.0;
+  sc.human.center_set = true;
+  sc.shape = FourierShape::cosine();
   Loop l(sc, 3);
   const HumanModel& h = l.hal.plant().human();
   // Intended peak of cycle k (φ = 0.5, after the blend) is c + A_k.

@@ -30,7 +30,7 @@ struct IntegratorParams {
   std::string method = "adams";  // "adams" (fixed-point) | "bdf" (Newton, dense)
   double rtol = 1.0e-5;
   double atol = 1.0e-8;
-  int max_order = 5;
+  int max_order = 3;
   double max_step_s = 1.0e-3;        // 0 = unlimited (tstop still bounds every step)
   double reinit_threshold_nm = 0.5;  // zero-lag actuator: reinit when |Δτ| exceeds this
   double input_filter_rate_s = 5.0;  // a (1/s) of the input-deviation transform; 0 = off
