@@ -2,6 +2,8 @@
 // backend. With --bus virtual the drives are simulated CiA 402 nodes (sim/canopen_drive) on the
 // in-process lock-step bus, so the whole protocol path (SDO configuration, NMT, SYNC, PDOs,
 // CiA 402) runs exactly as on the board. --bus socketcan opens a real CAN_RAW interface.
+// --bus socketcand --endpoint HOST:PORT speaks socketcand's raw mode over TCP, to a socketcand
+// daemon on the board or to `exo canhub` (drives from `exo simdrive`, peers such as python-can).
 //
 // Writes DIR/summary.json (drives_enabled, frames_tx, frames_rx, faults, allocations_in_loop, ...)
 // and DIR/can.log (candump log format, replayable with canplayer).
@@ -23,6 +25,7 @@
 #include "exo/core/executive.hpp"
 #include "exo/hal/recording_bus.hpp"
 #include "exo/hal/socketcan_bus.hpp"
+#include "exo/hal/socketcand_bus.hpp"
 #include "exo/hal/spex_hal.hpp"
 #if EXO_HAVE_SIM
 #include "exo/sim/canopen_drive.hpp"
@@ -98,7 +101,10 @@ int cmd_run(int argc, char** argv) {
   double duration = 1.0, kp = 20.0, kd = 0.5;
   app.add_option("--hal", hal_name, "HAL backend")->check(CLI::IsMember({"spex"}));
   app.add_option("--bus", bus_name, "CAN transport")
-      ->check(CLI::IsMember({"virtual", "socketcan"}));
+      ->check(CLI::IsMember({"virtual", "socketcan", "socketcand"}));
+  std::string endpoint = "127.0.0.1:29536";
+  app.add_option("--endpoint", endpoint,
+                 "socketcand server HOST:PORT for --bus socketcand (bus name: [bus] interface)");
   app.add_option("--duration", duration, "seconds to run")->check(CLI::Range(0.001, 3600.0));
   app.add_option("--out", out, "output directory (summary.json, can.log)");
   app.add_option("--config", config, "SPEX config (default: <config dir>/spex.toml)");
@@ -126,6 +132,7 @@ int cmd_run(int argc, char** argv) {
   hal::TimeSource* time = nullptr;
   hal::CanBus* bus = nullptr;
   std::unique_ptr<hal::SocketCanBus> sock;
+  std::unique_ptr<hal::SocketcandBus> scd;
 #if EXO_HAVE_SIM
   std::unique_ptr<sim::CanopenDriveWorld> world;
   std::vector<std::unique_ptr<sim::GearedJointMechanics>> mechs;
@@ -156,6 +163,22 @@ int cmd_run(int argc, char** argv) {
     std::fprintf(stderr, "exo run: --bus virtual needs the sim build (EXO_BUILD_SIM=ON)\n");
     return 2;
 #endif
+  } else if (bus_name == "socketcand") {
+    hal::SocketcandEndpoint ep;
+    std::string err;
+    if (!hal::parse_endpoint(endpoint, ep, &err)) {
+      std::fprintf(stderr, "exo run: %s\n", err.c_str());
+      return 2;
+    }
+    ep.channel = p.interface;
+    scd = std::make_unique<hal::SocketcandBus>();
+    if (!scd->open(ep)) {  // connect + handshake here, never in the tick
+      std::fprintf(stderr, "exo run: %s\n", std::string(scd->error()).c_str());
+      return 2;
+    }
+    bus = scd.get();
+    mono = std::make_unique<hal::MonotonicTimeSource>();
+    time = mono.get();
   } else {
     sock = std::make_unique<hal::SocketCanBus>();
     if (!sock->open(p.interface)) {

@@ -5,3 +5,10 @@ if(TARGET exo)
   target_compile_definitions(exo_hal_integration_tests PRIVATE EXO_BIN="$<TARGET_FILE:exo>")
   add_dependencies(exo_hal_integration_tests exo)
 endif()
+# socketcand cross-process bus: exo canhub + exo simdrive + exo run --bus socketcand, python-can peer.
+if(TARGET exo)
+  exo_add_test(exo_hal_socketcand_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/hal_socketcand_test.cpp
+               LIBS exo_core LABELS integration)
+  target_compile_definitions(exo_hal_socketcand_tests PRIVATE EXO_BIN="$<TARGET_FILE:exo>")
+  add_dependencies(exo_hal_socketcand_tests exo)
+endif()

@@ -1,0 +1,122 @@
+// `exo simdrive --endpoint HOST:PORT`: the simulated CiA 402 drives of config/spex.toml (one per
+// joint, sim/canopen_drive) as separate nodes on a socketcand bus (`exo canhub` or a socketcand
+// daemon), in real time. With `exo run --bus socketcand` in another process this closes the
+// loop through the real protocol code across processes. Each drive has its own connection, as
+// each node has its own transceiver; the loop wakes on traffic (poll) or every millisecond.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "exo/hal/socketcand_bus.hpp"
+#include "exo/hal/spex_params.hpp"
+#include "exo/hal/time_source.hpp"
+#if EXO_HAVE_SIM
+#include <poll.h>
+
+#include "exo/sim/canopen_drive.hpp"
+#endif
+
+namespace {
+using namespace exo;
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+int cmd_simdrive(int argc, char** argv) {
+  CLI::App app{"simulated CiA 402 drives on a socketcand bus (exo canhub)"};
+  std::string endpoint = "127.0.0.1:29536", config, channel;
+  double duration = 0.0;
+  app.add_option("--endpoint", endpoint, "socketcand server HOST:PORT");
+  app.add_option("--config", config, "SPEX config (default: <config dir>/spex.toml)");
+  app.add_option("--channel", channel, "bus name to open (default: [bus] interface)");
+  app.add_option("--duration", duration, "exit after S seconds (0 = until the hub closes)")
+      ->check(CLI::Range(0.0, 1e6));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+#if !EXO_HAVE_SIM
+  std::fprintf(stderr, "exo simdrive: needs the sim build (EXO_BUILD_SIM=ON)\n");
+  return 2;
+#else
+  hal::SpexParams p;
+  try {
+    p = hal::load_spex_file(config.empty() ? exo::app::config_dir() + "/spex.toml" : config);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "exo simdrive: %s\n", e.what());
+    return 2;
+  }
+  hal::SocketcandEndpoint ep;
+  std::string err;
+  if (!hal::parse_endpoint(endpoint, ep, &err)) {
+    std::fprintf(stderr, "exo simdrive: %s\n", err.c_str());
+    return 2;
+  }
+  ep.channel = channel.empty() ? p.interface : channel;
+  std::vector<std::unique_ptr<hal::SocketcandBus> > buses;
+  std::vector<std::unique_ptr<sim::GearedJointMechanics> > mechs;
+  std::vector<std::unique_ptr<sim::CanopenDriveSim> > drives;
+  for (const auto& J : p.joints) {
+    // Same mechanics as `exo run --bus virtual`.
+    sim::GearedJointParams m;
+    m.gear_ratio = J.gear_ratio;
+    m.gear_efficiency = J.gear_efficiency;
+    m.angle0_rad = 0.5 * (J.angle_min_rad + J.angle_max_rad);
+    m.gravity_nm = 2.0;
+    m.cuff_k_nm_per_rad = 5.0;
+    m.force_n_per_mv = J.force_n_per_mv;
+    m.force_offset_mv = J.force_offset_mv;
+    mechs.push_back(std::make_unique<sim::GearedJointMechanics>(m));
+    sim::CanopenDriveConfig c;
+    c.node_id = J.node_id;
+    c.od = p.od;
+    c.counts_per_rev = J.counts_per_rev;
+    c.velocity_unit_rpm = J.velocity_unit_rpm;
+    buses.push_back(std::make_unique<hal::SocketcandBus>());
+    if (!buses.back()->open(ep)) {
+      std::fprintf(stderr, "exo simdrive: node %d: %s\n", int(J.node_id),
+                   std::string(buses.back()->error()).c_str());
+      return 2;
+    }
+    drives.push_back(std::make_unique<sim::CanopenDriveSim>(*buses.back(), *mechs.back(), c));
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+  std::printf("exo simdrive: %zu drive(s) on %s:%u bus %s\n", drives.size(), ep.host.c_str(),
+              ep.port, ep.channel.c_str());
+  std::fflush(stdout);
+  hal::MonotonicTimeSource t;
+  const std::int64_t t0 = t.now_ns();
+  const auto limit = static_cast<std::int64_t>(duration * 1e9);
+  std::vector<pollfd> pf(buses.size());
+  for (;;) {
+    bool any = false;
+    for (std::size_t i = 0; i < buses.size(); ++i) {
+      pf[i] = {buses[i]->fd(), POLLIN, 0};
+      any |= buses[i]->is_open();
+    }
+    if (!any || g_stop || (limit > 0 && t.now_ns() - t0 >= limit)) break;
+    (void)::poll(pf.data(), pf.size(), 1);
+    const std::int64_t now = t.now_ns();
+    for (auto& d : drives) d->step(now);
+  }
+  std::uint64_t syncs = 0, tpdos = 0;
+  for (auto& d : drives) {
+    syncs += d->syncs();
+    tpdos += d->tpdos_sent();
+  }
+  std::printf("exo simdrive: stopped; %llu SYNC seen, %llu TPDOs sent\n",
+              static_cast<unsigned long long>(syncs), static_cast<unsigned long long>(tpdos));
+  return 0;
+#endif
+}
+}  // namespace
+
+EXO_COMMAND("simdrive", "simulated CiA 402 drives on a socketcand bus (--endpoint HOST:PORT)",
+            cmd_simdrive);
