@@ -75,10 +75,8 @@ void CvodeIntegrator::InputFilter::eval(double t, double& pth, double& pom,
   tau = u + d * eb;
 }
 
-void CvodeIntegrator::InputFilter::rebase(double t, double tau_u, double tau_d,
-                                          double lag_s) noexcept {
-  double p0 = 0.0, v0 = 0.0, tau = 0.0;
-  eval(t, p0, v0, tau);
+void CvodeIntegrator::InputFilter::rebase(double t, double p0, double v0, double tau_u,
+                                          double tau_d, double lag_s) noexcept {
   ta = t;
   beta = lag_s > 0.0 ? 1.0 / lag_s : 0.0;
   u = tau_u;
@@ -188,6 +186,8 @@ bool CvodeIntegrator::advance_to(double t_stop) noexcept {
     filt_.eval(t_stop, pth, pom, tau);
     y_[0] += pth;
     y_[1] += pom;
+    p_at_t_[0] = pth;  // the next set_input re-anchors here
+    p_at_t_[1] = pom;
   }
   t_ = t_stop;
   return true;
@@ -198,21 +198,24 @@ void CvodeIntegrator::set_input(const TickInput& in) noexcept {
   if (!transform_) return;
   // Re-anchor the filter at the current time: p and ṗ stay continuous, only the torque the
   // closed form follows changes. τm(t) = u + d e^{-(t - t_)/T} from the TickInput's own anchor.
-  const double d =
-      in.lag_s > 0.0 ? (in.tau0 - in.tau_cmd) * std::exp(-(t_ - in.t0) / in.lag_s) : 0.0;
-  filt_.rebase(t_, in.tau_cmd, d, in.lag_s);
+  double d = 0.0;
+  if (in.lag_s > 0.0) {
+    d = in.tau0 - in.tau_cmd;
+    if (in.t0 != t_) d *= std::exp(-(t_ - in.t0) / in.lag_s);
+  }
+  filt_.rebase(t_, p_at_t_[0], p_at_t_[1], in.tau_cmd, d, in.lag_s);  // p, ṗ at t_ unchanged
   void* ud = nullptr;
   CVodeGetUserData(mem_, &ud);
   static_cast<CvodeRhs*>(ud)->t_last = std::numeric_limits<double>::quiet_NaN();
 }
 
-void CvodeIntegrator::to_z(const PlantState& y, double t, double* z) const noexcept {
+void CvodeIntegrator::to_z(const PlantState& y, double t, double* z) noexcept {
   for (std::size_t i = 0; i < kPlantStates; ++i) z[i] = y[i];
   if (!transform_) return;
-  double pth = 0.0, pom = 0.0, tau = 0.0;
-  filt_.eval(t, pth, pom, tau);
-  z[0] -= pth;
-  z[1] -= pom;
+  double tau = 0.0;
+  filt_.eval(t, p_at_t_[0], p_at_t_[1], tau);
+  z[0] -= p_at_t_[0];
+  z[1] -= p_at_t_[1];
 }
 
 void CvodeIntegrator::reinit(double t, const PlantState& y0) noexcept {

@@ -15,6 +15,7 @@
 // All SUNDIALS objects are created in the constructor; advance_to() does not allocate.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -83,13 +84,15 @@ class CvodeIntegrator {
     double c1 = 0.0, c2 = 0.0;  // homogeneous part: (c1 + c2 s) e^{-a s}
     double u = 0.0, d = 0.0;    // τm = u + d e^{-beta s}
     void eval(double t, double& pth, double& pom, double& tau) const noexcept;
-    void rebase(double t, double tau_u, double tau_d, double lag_s) noexcept;
+    // Re-anchor at t where p = p0, ṗ = v0 (continuity) for τm = u + d e^{-(t'-t)/lag}.
+    void rebase(double t, double p0, double v0, double tau_u, double tau_d, double lag_s) noexcept;
   };
-  void to_z(const PlantState& y, double t, double* z) const noexcept;
+  void to_z(const PlantState& y, double t, double* z) noexcept;  // also sets p_at_t_
   const KneePlant& plant_;
   IntegratorParams p_;
   TickInput input_{};
   InputFilter filt_{};
+  std::array<double, 2> p_at_t_{};  // p, ṗ at t_ (saves re-evaluating at set_input)
   bool transform_ = false;
   PlantState y_{};
   double t_ = 0.0;
