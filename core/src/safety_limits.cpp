@@ -16,9 +16,9 @@ constexpr Num kJointMin{"joint_min_rad",
                         "rad",
                         -1.0,
                         0.5,
-                        -0.0873,
-                        "lowest allowed joint angle (knee: -5 deg hyperextension margin)",
-                        "design default; knee ROM 0..140 deg (Winter 2009)"};
+                        -0.1745,
+                        "lowest allowed joint angle (knee: -10 deg hyperextension)",
+                        "design default; Fukuchi 2018 knee cycles reach -4 deg at heel strike"};
 constexpr Num kJointMax{"joint_max_rad",
                         "rad",
                         0.1,
@@ -97,6 +97,28 @@ constexpr Num kRamp{"ramp_time_s",
                     "time from detection to zero torque and drive disabled (0 = cut at once)",
                     "design default; issue 6 requires <= 10 ms"};
 
+constexpr Num kCuffK{"cuff_stiffness_n_rad",
+                     "N/rad",
+                     0.0,
+                     1000.0,
+                     42.5,
+                     "cuff model: F_int per rad of (human - exo) angle, for the plausibility check",
+                     "paper exp. 1/2: RMS F / RMS error = 1.05 N / 1.43 deg = 42 N/rad (docs/sim.md)"};
+constexpr Num kCuffB{"cuff_damping_n_s_rad",
+                     "N*s/rad",
+                     0.0,
+                     100.0,
+                     1.0,
+                     "cuff model: F_int per rad/s of (human - exo) velocity",
+                     "assumed cuff damping B_c r = 5 N*s/m * 0.2 m (docs/sim.md)"};
+constexpr Num kCuffTol{"cuff_residual_max_n",
+                       "N",
+                       0.0,
+                       1000.0,
+                       4.0,
+                       "largest tolerated cuff-model residual (stuck/spike/drift sensor); 0 = off",
+                       "design default (10 % of the force limit; sensor noise is ~0.1 N)"};
+
 EstopSource parse_estop(const std::string& s) {
   if (s == "frame") return EstopSource::kFrame;
   if (s == "hal") return EstopSource::kHal;
@@ -126,6 +148,15 @@ void SafetyLimits::validate() const {
   if (!finite(ramp_time_s) || ramp_time_s < 0.0 || ramp_time_s > kMaxRampTimeS) {
     bad("ramp_time_s", "must be in [0, 0.010] s");
   }
+  if (!finite(cuff_stiffness_n_rad) || cuff_stiffness_n_rad < 0.0) {
+    bad("cuff_stiffness_n_rad", "must be finite and >= 0");
+  }
+  if (!finite(cuff_damping_n_s_rad) || cuff_damping_n_s_rad < 0.0) {
+    bad("cuff_damping_n_s_rad", "must be finite and >= 0");
+  }
+  if (!finite(cuff_residual_max_n) || cuff_residual_max_n < 0.0) {
+    bad("cuff_residual_max_n", "must be finite and >= 0 (0 = off)");
+  }
 }
 
 SafetyLimits load_safety(exo::cfg::Section& s) {
@@ -143,6 +174,9 @@ SafetyLimits load_safety(exo::cfg::Section& s) {
   l.learner_heartbeat_timeout_ticks = static_cast<std::uint32_t>(s.get(kHbTimeout));
   l.estop_source = parse_estop(s.get(kEstop));
   l.ramp_time_s = s.get(kRamp);
+  l.cuff_stiffness_n_rad = s.get(kCuffK);
+  l.cuff_damping_n_s_rad = s.get(kCuffB);
+  l.cuff_residual_max_n = s.get(kCuffTol);
   // Cross-field checks that the per-key ranges cannot express.
   if (!(l.joint_min_rad < l.joint_max_rad)) {
     s.fail("joint_max_rad", "must be greater than joint_min_rad");

@@ -23,7 +23,7 @@ enum class EstopSource : std::uint8_t {
 
 // Limits apply to every active joint (the paper's experiment actuates one knee).
 struct SafetyLimits {
-  double joint_min_rad = -0.0873;  // -5°: slight hyperextension margin
+  double joint_min_rad = -0.1745;  // -10°: Fukuchi knee cycles reach -4° at heel strike
   double joint_max_rad = 1.9199;   // 110° knee flexion
   double velocity_max_rad_s = 6.0;
   double torque_max_nm = 30.0;           // commanded torque
@@ -36,6 +36,12 @@ struct SafetyLimits {
   std::uint32_t learner_heartbeat_timeout_ticks = 2000;
   EstopSource estop_source = EstopSource::kAny;
   double ramp_time_s = 0.005;  // torque to zero within this time after detection (<= 10 ms)
+  // Cuff-model plausibility (catches silent stuck/spike/drift faults on θe, θh or F_int): trips
+  // kImplausibleSensor when |F_int − (k (θh − θe) + b (θ̇h − θ̇e))| > cuff_residual_max_n, checked
+  // only while the human channel is fresh (no shank IMU: not checked). 0 disables the check.
+  double cuff_stiffness_n_rad = 42.5;    // F_int per rad of θh − θe (paper: 1.05 N / 1.43°)
+  double cuff_damping_n_s_rad = 1.0;     // F_int per rad/s of θ̇h − θ̇e
+  double cuff_residual_max_n = 4.0;      // tolerated model residual [N]
 
   // Throws std::invalid_argument naming the field; called by SafetySupervisor's constructor.
   void validate() const;
