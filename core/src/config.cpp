@@ -16,13 +16,20 @@ std::string fmt_num(double v) {
 }
 
 // toml++ 3.3.0 reaches __builtin_unreachable() (undefined behaviour) when certain non-ASCII code
-// points (e.g. U+00A1..U+0499) appear where it tests for whitespace: outside strings/comments,
-// right after a backslash in a """ string, or after a line-ending backslash (found by
-// tests/fuzz/fuzz_config; upstream marzer/tomlplusplus#190, #295). TOML 1.0 allows non-ASCII
-// only in strings and comments anyway, so reject it elsewhere before toml++ sees the text.
+// points (e.g. U+00A1..U+0499) appear where it tests for whitespace: outside strings/comments
+// (bare keys, value tokens and whatever follows them up to a terminator), right after a
+// backslash in a """ string, or after a line-ending backslash (found by tests/fuzz/fuzz_config;
+// upstream marzer/tomlplusplus#190, #295). TOML 1.0 allows non-ASCII only in strings and
+// comments, so this lexer rejects it everywhere else before toml++ sees the text. It mirrors
+// where toml++ starts a string: a quote inside a bare value token (`1"é"`) is part of the token
+// for toml++, so it is for this lexer too.
 void reject_unsafe_non_ascii(std::string_view t, const std::string& file) {
   enum class St { kNormal, kComment, kBasic, kLiteral, kMlBasic, kMlLiteral };
+  enum class Run { kNone, kKey, kValue };
   St st = St::kNormal;
+  Run run = Run::kNone;
+  std::string nest;  // open inline containers: 'A' array, 'T' inline table
+  bool expect_key = true;
   std::size_t line = 1, line_start = 0, i = 0;
   if (t.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // UTF-8 BOM
   auto fail = [&](std::size_t at, const char* what) {
@@ -31,39 +38,70 @@ void reject_unsafe_non_ascii(std::string_view t, const std::string& file) {
   };
   auto non_ascii = [&](std::size_t k) { return k < t.size() && (t[k] & 0x80) != 0; };
   auto starts = [&](std::size_t k, std::string_view q) { return t.substr(k, q.size()) == q; };
+  auto bare_key_char = [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  };
+  auto value_terminator = [](char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == ',' || c == ']' || c == '}' || c == '#';
+  };
   while (i < t.size()) {
     const char c = t[i];
     if (c == '\n') {
       ++line;
       line_start = i + 1;
       if (st == St::kComment || st == St::kBasic || st == St::kLiteral) st = St::kNormal;
+      run = Run::kNone;
+      if (nest.empty()) expect_key = true;
       ++i;
       continue;
     }
     switch (st) {
       case St::kNormal:
         if (non_ascii(i)) fail(i, "non-ASCII character outside a string or comment");
-        if (c == '#') st = St::kComment;
-        if (starts(i, "\"\"\"")) {
+        if (run == Run::kKey && !bare_key_char(c)) run = Run::kNone;
+        if (run == Run::kValue && value_terminator(c)) run = Run::kNone;
+        if (run != Run::kNone) break;  // inside a bare token: quotes etc. are part of it
+        if (c == '#') {
+          st = St::kComment;
+        } else if (starts(i, "\"\"\"")) {
           st = St::kMlBasic;
           i += 3;
           continue;
-        }
-        if (starts(i, "'''")) {
+        } else if (starts(i, "'''")) {
           st = St::kMlLiteral;
           i += 3;
           continue;
+        } else if (c == '"') {
+          st = St::kBasic;
+        } else if (c == '\'') {
+          st = St::kLiteral;
+        } else if (c == '=') {
+          expect_key = false;
+        } else if (c == '[') {
+          if (!expect_key) nest.push_back('A');  // else a [table] header
+        } else if (c == '{') {
+          nest.push_back('T');
+          expect_key = true;
+        } else if (c == ',') {
+          expect_key = !nest.empty() && nest.back() == 'T';
+        } else if (c == ']' || c == '}') {
+          if (!nest.empty() && nest.back() == (c == ']' ? 'A' : 'T')) nest.pop_back();
+          if (c == '}') expect_key = false;
+        } else if (c == '.' && expect_key) {
+          // dotted-key separator
+        } else if (c != ' ' && c != '\t' && c != '\r') {
+          run = expect_key ? Run::kKey : Run::kValue;
         }
-        if (c == '"') st = St::kBasic;
-        if (c == '\'') st = St::kLiteral;
         break;
       case St::kComment:
         break;
       case St::kBasic:
-        if (c == '\\' && i + 1 < t.size() && t[i + 1] != '\n')
+        if (c == '\\' && i + 1 < t.size() && t[i + 1] != '\n') {
           ++i;  // skip the escaped char
-        else if (c == '"')
+        } else if (c == '"') {
           st = St::kNormal;
+        }
         break;
       case St::kLiteral:
         if (c == '\'') st = St::kNormal;

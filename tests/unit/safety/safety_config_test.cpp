@@ -179,3 +179,24 @@ TEST(ConfigUnicode, NonAsciiInCommentsAndStringsStillParses) {
 }
 }  // namespace
 }  // namespace exo::core::test
+
+namespace exo::core::test {
+namespace {
+TEST(ConfigUnicode, QuoteInsideABareValueTokenIsNotAString) {
+  // Second fuzzer finding: toml++ reads `1"\u00e` + U+01DC as one bad value token and tests the
+  // non-ASCII code point for whitespace (UB). The lexer must not treat that quote as a string.
+  const std::string e =
+      parse_error("[safety]\nstale_tick= 9223372036854\"\\u00e\xc7\x9ct\"\nb = true\n");
+  EXPECT_NE(e.find("u.toml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("non-ASCII"), std::string::npos) << e;
+  EXPECT_NE(parse_error("x = 1.\"\xc3\xa9\"\n").find("non-ASCII"), std::string::npos);
+  EXPECT_NE(parse_error("x = true\xc3\xa9\n").find("non-ASCII"), std::string::npos);
+  EXPECT_NE(parse_error("x = [\n 1\"\xc3\xa9\"]\n").find("non-ASCII"), std::string::npos);
+  // Valid TOML with non-ASCII strings in every position a string may start.
+  EXPECT_EQ(parse_error("a=\"\xc3\xa9\"\nb.\"\xc3\xa9\" = 1\n\"\xc3\xa9\" = 2\n"
+                        "c = [\"\xc3\xa9\",\n  '\xc3\xa9', [\"\xc3\xa9\"]]\nd = {x=\"\xc3\xa9\", "
+                        "\"\xc3\xa9\" = 1}\n[t.\"\xc3\xa9\"]\n[[u]]\ne = 1 # \xc3\xa9\n"),
+            "");
+}
+}  // namespace
+}  // namespace exo::core::test
