@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "exo/core/gait_file.hpp"
+#include "exo/gait/phase_anchor.hpp"
 
 namespace exo::learning {
 
@@ -22,7 +23,10 @@ Dataset build_demo_dataset(const DemoParams& p, const exo::primitives::RhythmicD
   for (std::size_t t = 0; t < p.trials.size(); ++t) {
     for (const auto& col : p.columns) {
       const auto cycle = exo::core::load_gait_cycle(file, col, p.trials[t]);
-      const std::vector<double> y0 = exo::core::resample_periodic(cycle, p.samples_per_cycle);
+      // Rotate the cycle onto the AFO's phase origin (the fundamental's minimum): the DMP is
+      // evaluated at the AFO phase at run time, whatever gait event the recording started at.
+      const std::vector<double> y0 = exo::gait::anchor_to_fundamental(
+          exo::core::resample_periodic(cycle, p.samples_per_cycle));
       const double mean =
           std::accumulate(y0.begin(), y0.end(), 0.0) / static_cast<double>(y0.size());
       for (double a : p.amplitude_scales) {

@@ -92,9 +92,30 @@ void AssistTick::end_cycle(std::uint64_t tick) noexcept {
   ++cycle_;
 }
 
+bool AssistTick::policy_acceptable(const exo::primitives::DmpPolicy& p) const noexcept {
+  // Corrupted policies (non-finite or absurd weights, a goal outside the joint range) must never
+  // reach the DMP. The learner screens every rollout, so this guards the exchange itself.
+  double w_max = 0.0;
+  for (double w : p.w) {
+    if (!std::isfinite(w)) return false;
+    w_max = std::max(w_max, std::abs(w));
+  }
+  if (!std::isfinite(p.amplitude) || p.amplitude < 0.0) return false;
+  if (!exo::core::within_joint_range(cfg_.safety, p.goal)) return false;
+  // Steady state of the critically damped transformation system: |y − g| ≤ r·max|w|/(α_z β_z).
+  // Allow kForcingRangeFactor joint ranges (legitimate policies stay far below, docs/safety.md).
+  constexpr double kForcingRangeFactor = 4.0;
+  const double range = cfg_.safety.joint_max_rad - cfg_.safety.joint_min_rad;
+  return p.amplitude * w_max <= kForcingRangeFactor * range * cfg_.dmp.alpha_z * cfg_.dmp.beta_z;
+}
+
 void AssistTick::take_next_policy() noexcept {
   PolicyMsg m;
   if (!ch_.policies.try_pop(m)) return;  // keep the running policy
+  if (!policy_acceptable(m.policy)) {
+    ++rejected_policies_;  // the running policy (or the zero-force law) stays
+    return;
+  }
   dmp_.set_policy(m.policy);
   // The first trajectory starts from where the wearer is (bumpless): until then the DMP had no
   // policy and its state says nothing.

@@ -124,7 +124,7 @@ void Learner::on_report(const CycleReport& r) {
         break;
       }
       batch_bins_[k].assign(r.bins.begin(), r.bins.begin() + r.n_bins);
-      batch_cost_[k] = r.cost;
+      batch_cost_[k] = r.period_s > 0.0 ? r.cost / r.period_s : r.cost;  // cost rate [1/s]
       batch_done_[k] = true;
       ++stats_.rollouts_run;
       if (r.max_abs_force_n > cfg_.safety.interaction_force_max_n) ++stats_.rollouts_unsafe_run;
@@ -135,7 +135,8 @@ void Learner::on_report(const CycleReport& r) {
     }
     case LearnerPhase::kAssist: {
       if (r.mode != Mode::kAssist) break;
-      const bool diverging = r.valid && r.cost > cfg_.protocol.divergence_factor * cfg_.cost.eta;
+      const double rate = r.period_s > 0.0 ? r.cost / r.period_s : r.cost;
+      const bool diverging = r.valid && rate > cfg_.protocol.divergence_factor * cfg_.cost.eta;
       divergent_ = diverging ? divergent_ + 1 : 0;
       const bool gait_changed =
           r.afo_locked && feat_freq_ > 0.0 && feat_amp_ > 0.0 &&

@@ -58,10 +58,14 @@ class AssistTick {
   exo::core::SafetySupervisor& supervisor() noexcept { return safety_; }
   std::uint64_t cycles() const noexcept { return cycle_; }
   std::uint64_t dropped_reports() const noexcept { return dropped_reports_; }
+  // Policies refused at the exchange (non-finite or out-of-bounds weights): never ran.
+  std::uint64_t rejected_policies() const noexcept { return rejected_policies_; }
+  std::uint32_t policy_id() const noexcept { return policy_id_; }
 
  private:
   void end_cycle(std::uint64_t tick) noexcept;
   void take_next_policy() noexcept;
+  bool policy_acceptable(const exo::primitives::DmpPolicy& p) const noexcept;
 
   AssistConfig cfg_;
   Channels& ch_;
@@ -87,6 +91,7 @@ class AssistTick {
   bool have_policy_ = false;
   std::uint64_t cycle_ = 0;
   std::uint64_t dropped_reports_ = 0;
+  std::uint64_t rejected_policies_ = 0;
   double sum_sq_track_ = 0.0, sum_sq_force_ = 0.0, max_abs_force_ = 0.0;
   std::uint32_t cycle_ticks_ = 0;
   double th_min_ = 1e300, th_max_ = -1e300;

@@ -38,7 +38,10 @@ const char* to_string(LearnerPhase p);
 struct UpdateLog {
   std::uint32_t update = 0;
   std::uint64_t cycle = 0;  // cycle at which the update was made
-  double batch_cost = 0.0;  // mean R of the batch's rollouts
+  // Mean cost rate R/T of the batch's rollouts: eq. (5) integrated over each cycle and divided
+  // by its period, so one threshold η serves every cadence (a 10 s cycle would otherwise need
+  // twice the η of a 5 s one for the same tracking quality).
+  double batch_cost = 0.0;
   double best_cost = 0.0;
   std::vector<double> mean;  // search-space mean after the update (latent for AE/PCA)
 };
