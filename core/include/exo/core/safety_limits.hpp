@@ -65,9 +65,11 @@ constexpr bool finite(double v) noexcept { return v == v && v - v == 0.0; }
 
 inline bool within_joint_range(const SafetyLimits& l, double angle_rad,
                                double margin = 1.0) noexcept {
-  const double c = 0.5 * (l.joint_min_rad + l.joint_max_rad);
-  const double h = 0.5 * (l.joint_max_rad - l.joint_min_rad) * margin;
-  return finite(angle_rad) && angle_rad >= c - h && angle_rad <= c + h;
+  // Shrink each end by the same amount; margin = 1 compares against the limits exactly (a
+  // centre +- half-width form would round, so a value exactly at the limit could trip).
+  const double shrink = 0.5 * (l.joint_max_rad - l.joint_min_rad) * (1.0 - margin);
+  return finite(angle_rad) && angle_rad >= l.joint_min_rad + shrink &&
+         angle_rad <= l.joint_max_rad - shrink;
 }
 inline bool within_velocity(const SafetyLimits& l, double v_rad_s, double margin = 1.0) noexcept {
   return finite(v_rad_s) && std::fabs(v_rad_s) <= l.velocity_max_rad_s * margin;
