@@ -1,0 +1,41 @@
+// The paper's three scenarios end to end (full durations, virtual time): the strategy converges
+// (R < η), then assists with bounded tracking error and interaction force. The bounds are our
+// plant's measured figures plus a margin, stated next to the paper's (docs/strategy.md); they
+// guard against regressions, they do not claim the paper's numbers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "exo/firmware/sim_run.hpp"
+
+namespace {
+struct Expect {
+  const char* scenario;
+  std::uint32_t max_updates;   // paper: 18 / 38 / 40
+  double max_rms_deg;          // paper: 0.81 / 1.43 / 1.95
+  double max_rms_force_n;      // paper: — / 1.05 / 1.49
+};
+
+void run(const Expect& e) {
+  exo::firmware::SimRunOptions o;
+  o.scenario = std::filesystem::path(EXO_CONFIG_DIR) / "scenarios" / e.scenario;
+  o.config_dir = EXO_CONFIG_DIR;
+  o.progress = false;
+  o.plots = false;
+  const auto r = exo::firmware::run_sim(o);
+  EXPECT_TRUE(r.converged) << e.scenario;
+  EXPECT_GE(r.updates, 1u) << "the GPR estimate alone met η: nothing was learned";
+  EXPECT_LE(r.updates, e.max_updates) << e.scenario;
+  EXPECT_GE(r.assist_cycles, 20u) << e.scenario;
+  EXPECT_LT(r.rms_tracking_deg, e.max_rms_deg) << e.scenario;
+  EXPECT_GT(r.rms_tracking_deg, 0.05) << "tracking error implausibly small: metric broken?";
+  EXPECT_LT(r.rms_force_n, e.max_rms_force_n) << e.scenario;
+  EXPECT_EQ(r.allocations_in_loop, 0u);
+  EXPECT_EQ(r.learner.rollouts_unsafe_run, 0u);
+  EXPECT_NE(r.safety_state, "SAFE_STOP") << r.fault_reason;
+}
+}  // namespace
+
+TEST(StrategyScenarios, PaperSimulation) { run({"paper_sim.toml", 40, 2.5, 2.0}); }
+TEST(StrategyScenarios, Experiment1At0p1Hz) { run({"exp1_0p1hz.toml", 60, 2.6, 2.0}); }
+TEST(StrategyScenarios, Experiment2At0p2Hz) { run({"exp2_0p2hz.toml", 60, 3.3, 2.5}); }
