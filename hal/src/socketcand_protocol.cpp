@@ -66,6 +66,9 @@ bool parse_stamp(std::string_view t, std::int64_t& ns) noexcept {
   std::uint64_t sec = 0, usec = 0;
   const std::string_view us = t.substr(dot + 1);
   if (!parse_dec(t.substr(0, dot), 12, sec) || !parse_dec(us, 6, usec)) return false;
+  // int64 ns holds 9.2e9 s (year 2262); larger stamps are malformed (fuzz finding: 11765737600 s
+  // overflowed the multiplication).
+  if (sec > 9'000'000'000u) return false;
   for (std::size_t i = us.size(); i < 6; ++i) usec *= 10;
   ns = static_cast<std::int64_t>(sec) * 1'000'000'000 + static_cast<std::int64_t>(usec) * 1000;
   return true;

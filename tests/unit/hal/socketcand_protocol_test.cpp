@@ -144,30 +144,15 @@ TEST(SocketcandProtocol, ParsesEveryMessageAPeerSends) {
 
 TEST(SocketcandProtocol, RejectsMalformedMessages) {
   sc::Message m;
-  for (const char* bad : {"",
-                          "<",
-                          ">",
-                          "< >",
-                          "hi",
-                          "< hi",
-                          "< hi extra >",
-                          "< send 123 9 1 2 3 4 5 6 7 8 9 >",
-                          "< send 123 2 11 >",
-                          "< send 123 1 11 22 >",
-                          "< send 123 1 111 >",
-                          "< send 2FFFFFFF 0 >",
-                          "< send 123456789 0 >",
-                          "< send xyz 0 >",
-                          "< send 123 -1 >",
-                          "< frame 123 >",
-                          "< frame 123 1.0000000 11 >",
-                          "< frame 123 1 11 >",
-                          "< frame 123 1.000000 112 >",
-                          "< frame 123 1.000000 112233445566778899 >",
-                          "< frame 123 1.000000 GG >",
-                          "< rtr 123 1.000000 9 >",
-                          "< open >",
-                          "< open averyveryverylongname17 >"}) {
+  for (const char* bad :
+       {"", "<", ">", "< >", "hi", "< hi", "< hi extra >", "< send 123 9 1 2 3 4 5 6 7 8 9 >",
+        "< send 123 2 11 >", "< send 123 1 11 22 >", "< send 123 1 111 >", "< send 2FFFFFFF 0 >",
+        "< send 123456789 0 >", "< send xyz 0 >", "< send 123 -1 >", "< frame 123 >",
+        "< frame 123 1.0000000 11 >", "< frame 123 1 11 >", "< frame 123 1.000000 112 >",
+        "< frame 123 1.000000 112233445566778899 >", "< frame 123 1.000000 GG >",
+        "< rtr 123 1.000000 9 >", "< open >", "< open averyveryverylongname17 >",
+        // fuzz_hal_socketcand: seconds beyond int64 nanoseconds overflowed
+        "< frame 080 11765737600.000456 370610270000F401 >", "< frame 080 999999999999.0 >"}) {
     EXPECT_FALSE(sc::parse(bad, m)) << "'" << bad << "'";
   }
   ASSERT_TRUE(sc::parse("< subscribe 0 0 123 >", m));  // well-formed, not ours
