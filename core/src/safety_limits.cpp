@@ -97,13 +97,14 @@ constexpr Num kRamp{"ramp_time_s",
                     "time from detection to zero torque and drive disabled (0 = cut at once)",
                     "design default; issue 6 requires <= 10 ms"};
 
-constexpr Num kCuffK{"cuff_stiffness_n_rad",
-                     "N/rad",
-                     0.0,
-                     1000.0,
-                     42.5,
-                     "cuff model: F_int per rad of (human - exo) angle, for the plausibility check",
-                     "paper exp. 1/2: RMS F / RMS error = 1.05 N / 1.43 deg = 42 N/rad (docs/sim.md)"};
+constexpr Num kCuffK{
+    "cuff_stiffness_n_rad",
+    "N/rad",
+    0.0,
+    1000.0,
+    42.5,
+    "cuff model: F_int per rad of (human - exo) angle, for the plausibility check",
+    "paper exp. 1/2: RMS F / RMS error = 1.05 N / 1.43 deg = 42 N/rad (docs/sim.md)"};
 constexpr Num kCuffB{"cuff_damping_n_s_rad",
                      "N*s/rad",
                      0.0,
@@ -115,9 +116,19 @@ constexpr Num kCuffTol{"cuff_residual_max_n",
                        "N",
                        0.0,
                        1000.0,
-                       4.0,
+                       2.0,
                        "largest tolerated cuff-model residual (stuck/spike/drift sensor); 0 = off",
-                       "design default (10 % of the force limit; sensor noise is ~0.1 N)"};
+                       "design: paper keeps abs(F_int) <= 2 N (Fig. 10, 14); 2 N / k = 2.7 deg "
+                       "keeps a wrong encoder inside the -10 deg joint limit; noise ~0.1 N"};
+constexpr Num kJointCons{
+    "joint_consistency_max_rad",
+    "rad",
+    0.0,
+    1.0,
+    0.0,
+    "largest leaky sum of encoder step minus velocity*dt (stuck angle); 0 = off",
+    "design default (sim: exactly 0 without faults; tune for the drive's "
+    "velocity filter)"};
 
 EstopSource parse_estop(const std::string& s) {
   if (s == "frame") return EstopSource::kFrame;
@@ -154,6 +165,9 @@ void SafetyLimits::validate() const {
   if (!finite(cuff_damping_n_s_rad) || cuff_damping_n_s_rad < 0.0) {
     bad("cuff_damping_n_s_rad", "must be finite and >= 0");
   }
+  if (!finite(joint_consistency_max_rad) || joint_consistency_max_rad < 0.0) {
+    bad("joint_consistency_max_rad", "must be finite and >= 0 (0 = off)");
+  }
   if (!finite(cuff_residual_max_n) || cuff_residual_max_n < 0.0) {
     bad("cuff_residual_max_n", "must be finite and >= 0 (0 = off)");
   }
@@ -177,6 +191,7 @@ SafetyLimits load_safety(exo::cfg::Section& s) {
   l.cuff_stiffness_n_rad = s.get(kCuffK);
   l.cuff_damping_n_s_rad = s.get(kCuffB);
   l.cuff_residual_max_n = s.get(kCuffTol);
+  l.joint_consistency_max_rad = s.get(kJointCons);
   // Cross-field checks that the per-key ranges cannot express.
   if (!(l.joint_min_rad < l.joint_max_rad)) {
     s.fail("joint_max_rad", "must be greater than joint_min_rad");

@@ -56,6 +56,8 @@ const char* to_string(FaultReason r) noexcept {
       return "bad_command";
     case FaultReason::kExternal:
       return "external";
+    case FaultReason::kImplausibleSensor:
+      return "implausible_sensor";
   }
   return "?";
 }

@@ -49,6 +49,8 @@ SafetySupervisor::SafetySupervisor(const SafetyLimits& limits, double dt_s)
   // floor(): the stated time N*dt must not exceed ramp_time_s. The epsilon absorbs the binary
   // representation of e.g. 0.005 / 0.001 = 4.999999999999999.
   ramp_ticks_ = static_cast<std::uint32_t>(std::floor(lim_.ramp_time_s / dt_s + 1e-9));
+  age_max_ns_ = static_cast<std::int64_t>(
+      std::llround(static_cast<double>(lim_.stale_ticks_max + 1) * dt_s * 1e9));
 }
 
 bool SafetySupervisor::apply(SafetyEvent ev) noexcept {
@@ -108,6 +110,10 @@ bool SafetySupervisor::trip(FaultReason r) noexcept {
   return true;
 }
 
+bool SafetySupervisor::too_old(std::int64_t frame_ns, std::int64_t sample_ns) const noexcept {
+  return frame_ns != 0 && sample_ns != 0 && frame_ns - sample_ns > age_max_ns_;
+}
+
 FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
   const SensorFrame* f = in.sensors;
   if (f == nullptr || f->n_joints == 0 || f->n_joints > kMaxJoints) return FaultReason::kHalFault;
@@ -115,12 +121,28 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
 
   // Bookkeeping first (every tick, whatever else is wrong), so counters never skip a tick.
   bool stale_trip = false;
+  bool cons_trip = false;
   for (std::size_t j = 0; j < n; ++j) {
     const JointState& js = f->joints[j];
     const bool js_stale =
         (js.status & status::kStale) != 0 || (js.t_ns != 0 && js.t_ns == joint_t_ns_[j]);
     joint_stale_[j] = js_stale ? joint_stale_[j] + 1 : 0;
     joint_t_ns_[j] = js.t_ns;
+    // Encoder vs reported velocity: between two fresh samples the angle must move by θ̇·dt. A
+    // stuck angle while the drive reports motion (or a jump) accumulates here within ticks.
+    const bool js_fresh = !js_stale && (js.status & status::kInvalid) == 0 &&
+                          finite(js.angle_rad) && finite(js.velocity_rad_s);
+    if (js_fresh && joint_prev_ok_[j]) {
+      constexpr double kLeak = 0.98;  // 50-tick time constant bounds slow model mismatch
+      joint_cons_[j] = kLeak * joint_cons_[j] +
+                       (js.angle_rad - joint_prev_angle_[j] - js.velocity_rad_s * dt_s_);
+      cons_trip = cons_trip || (lim_.joint_consistency_max_rad > 0.0 &&
+                                std::fabs(joint_cons_[j]) > lim_.joint_consistency_max_rad);
+    } else if (!js_fresh) {
+      joint_cons_[j] = 0.0;
+    }
+    joint_prev_ok_[j] = js_fresh;
+    joint_prev_angle_[j] = js.angle_rad;
     const ForceState& cs = f->cuffs[j];
     const bool cs_stale =
         (cs.status & status::kStale) != 0 || (cs.t_ns != 0 && cs.t_ns == cuff_t_ns_[j]);
@@ -128,6 +150,9 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
     cuff_t_ns_[j] = cs.t_ns;
     stale_trip = stale_trip || joint_stale_[j] > lim_.stale_ticks_max ||
                  cuff_stale_[j] > lim_.stale_ticks_max;
+    // A sample that is new to us but old (delayed frames): older than the staleness tolerance
+    // plus the one period of nominal latency is stale, with the same budget as repeated samples.
+    stale_trip = stale_trip || too_old(f->t_ns, js.t_ns) || too_old(f->t_ns, cs.t_ns);
   }
   const std::uint32_t bits_all = f->status | in.hal_status;
   const bool overrun_trip =
@@ -172,6 +197,24 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
     if (!within_velocity(lim_, js.velocity_rad_s)) return FaultReason::kVelocity;
     if (std::fabs(js.torque_nm) > lim_.measured_torque_max_nm) return FaultReason::kTorque;
     if (!within_force(lim_, f->cuffs[j].force_n)) return FaultReason::kInteractionForce;
+  }
+  // Cuff-model plausibility: the three sensors of one cuff (θe, θh, F_int) must agree with the
+  // spring-damper between them. A stuck, spiking or drifting channel breaks the agreement as soon
+  // as its error exceeds the tolerance, before the real force can grow past it unseen.
+  if (cons_trip) return FaultReason::kImplausibleSensor;
+  if (lim_.cuff_residual_max_n > 0.0) {
+    constexpr std::uint32_t kNotFresh = status::kStale | status::kInvalid;
+    for (std::size_t j = 0; j < n; ++j) {
+      const JointState& js = f->joints[j];
+      const HumanState& hs = f->human[j];
+      const ForceState& cs = f->cuffs[j];
+      if (((js.status | hs.status | cs.status) & kNotFresh) != 0) continue;
+      const double pred = lim_.cuff_stiffness_n_rad * (hs.angle_rad - js.angle_rad) +
+                          lim_.cuff_damping_n_s_rad * (hs.velocity_rad_s - js.velocity_rad_s);
+      if (std::fabs(cs.force_n - pred) > lim_.cuff_residual_max_n) {
+        return FaultReason::kImplausibleSensor;
+      }
+    }
   }
   return FaultReason::kNone;
 }

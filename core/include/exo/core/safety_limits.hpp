@@ -39,9 +39,13 @@ struct SafetyLimits {
   // Cuff-model plausibility (catches silent stuck/spike/drift faults on θe, θh or F_int): trips
   // kImplausibleSensor when |F_int − (k (θh − θe) + b (θ̇h − θ̇e))| > cuff_residual_max_n, checked
   // only while the human channel is fresh (no shank IMU: not checked). 0 disables the check.
-  double cuff_stiffness_n_rad = 42.5;    // F_int per rad of θh − θe (paper: 1.05 N / 1.43°)
-  double cuff_damping_n_s_rad = 1.0;     // F_int per rad/s of θ̇h − θ̇e
-  double cuff_residual_max_n = 4.0;      // tolerated model residual [N]
+  double cuff_stiffness_n_rad = 42.5;  // F_int per rad of θh − θe (paper: 1.05 N / 1.43°)
+  double cuff_damping_n_s_rad = 1.0;   // F_int per rad/s of θ̇h − θ̇e
+  double cuff_residual_max_n = 2.0;    // tolerated model residual [N]
+  // Encoder vs drive velocity: a leaky sum (50-tick time constant) of θe(k) − θe(k−1) − θ̇e(k)·dt
+  // beyond this trips kImplausibleSensor (a stuck or jumping angle while the drive reports
+  // motion). 0 disables: off by default (synthetic test frames jump), on in config/safety.toml.
+  double joint_consistency_max_rad = 0.0;
 
   // Throws std::invalid_argument naming the field; called by SafetySupervisor's constructor.
   void validate() const;

@@ -41,8 +41,10 @@ enum class FaultReason : std::uint8_t {
   kPolicyRejected,    // raised by the strategy through SafetySupervisor::trip()
   kBadCommand,        // command mode is not a CommandMode value (corrupted command frame)
   kExternal,          // any other trip() by a caller (fault injection, operator)
+  // Sensors inconsistent with each other (cuff model, encoder vs velocity): stuck/spike/drift.
+  kImplausibleSensor,
 };
-inline constexpr std::size_t kNumFaultReasons = 17;
+inline constexpr std::size_t kNumFaultReasons = 18;
 
 // Events that move the state machine. kFault is raised by detection or trip(); the kRequest*
 // events by request(); kSane by the first sane tick in INIT; kRampDone when the FAULT ramp has

@@ -88,6 +88,8 @@ class SafetySupervisor {
 
  private:
   FaultReason check_inputs(const SafetyInputs& in) noexcept;
+  // Sample older than (stale_ticks_max + 1) periods at the frame's time (both stamps non-zero).
+  bool too_old(std::int64_t frame_ns, std::int64_t sample_ns) const noexcept;
   FaultReason check_command(const CommandFrame& cmd) const noexcept;
   void enter_fault(FaultReason r, std::uint64_t tick) noexcept;
   void start_ramp(bool immediate) noexcept;
@@ -99,6 +101,7 @@ class SafetySupervisor {
   SafetyLimits lim_;
   double dt_s_;
   std::uint32_t ramp_ticks_;
+  std::int64_t age_max_ns_ = 0;
 
   SafetyState state_ = SafetyState::kInit;
   FaultReason reason_ = FaultReason::kNone;
@@ -117,6 +120,10 @@ class SafetySupervisor {
   std::array<std::uint32_t, kMaxJoints> cuff_stale_{};
   std::array<std::int64_t, kMaxJoints> joint_t_ns_{};
   std::array<std::int64_t, kMaxJoints> cuff_t_ns_{};
+  // Encoder/velocity consistency per joint (leaky sum, previous fresh angle).
+  std::array<double, kMaxJoints> joint_cons_{};
+  std::array<double, kMaxJoints> joint_prev_angle_{};
+  std::array<bool, kMaxJoints> joint_prev_ok_{};
 
   OverrunWindow overruns_;
 
