@@ -888,8 +888,10 @@ Shared load_shared(const CampaignOptions& opt) {
   sh.sim = exo::sim::load_sim_scenario(root);
   sh.sim.faults.clear();  // the campaign injects its own
   sh.fc = load_firmware_config(opt.config_dir);
-  if (opt.cuff_residual_max_n >= 0.0)
-    sh.fc.assist.safety.cuff_residual_max_n = opt.cuff_residual_max_n;
+  if (!opt.plausibility_checks) {
+    sh.fc.assist.safety.cuff_residual_max_n = 0.0;
+    sh.fc.assist.safety.joint_consistency_max_rad = 0.0;
+  }
   sh.spex = exo::hal::load_spex_file((opt.config_dir / "spex.toml").string());
   const std::filesystem::path mp =
       opt.model.empty() ? opt.config_dir / "models" / "exo_model.bin" : opt.model;

@@ -35,8 +35,9 @@ struct CampaignOptions {
   std::vector<std::string> kinds;     // empty: every kind of campaign_kinds()
   std::vector<CampaignState> states;  // empty: every state
   std::FILE* progress = nullptr;      // one line per run when set
-  // Negative controls in tests: override [safety] cuff_residual_max_n (< 0: keep the config's).
-  double cuff_residual_max_n = -1.0;
+  // Negative control in tests: false switches the plausibility checks for silent sensor faults
+  // off ([safety] cuff_residual_max_n = joint_consistency_max_rad = 0).
+  bool plausibility_checks = true;
 };
 
 struct FaultRow {

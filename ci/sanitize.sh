@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Sanitizer runs of the unit tests (core, safety, control, gait, primitives, learning, hal) and
+# of the strategy integration test (RT tick + learner thread through the executive):
+#   asan preset: ASan + UBSan (build/asan), every listed executable;
+#   tsan preset: ThreadSanitizer (build/tsan), the executables with threads only (see SKIP_TSAN).
+# Builds only those targets, -j${JOBS:-2}; prints one line per executable and a summary; exits
+# non-zero on any failure or sanitizer report. Usage: ci/sanitize.sh [asan|tsan|all]
+set -uo pipefail
+cd "$(dirname "$0")/.."
+which="${1:-all}"
+jobs="${JOBS:-2}"
+unit=(exo_core_tests exo_safety_tests exo_control_tests exo_gait_tests exo_primitives_tests
+      exo_learning_tests exo_hal_tests)
+integ=(exo_strategy_integration_tests)
+# Pure single-threaded computation: TSan can only report races between threads, and these
+# executables start none (control, gait, primitives, learning). They run under ASan+UBSan.
+SKIP_TSAN=(exo_control_tests exo_gait_tests exo_primitives_tests exo_learning_tests)
+# Timing tests measure wall-clock jitter: meaningless 2-20x slower under a sanitizer.
+filter_out='-*Timing*:*Jitter*:*WallClock*:*RealTime*'
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+fail=0
+summary=()
+start=$(date +%s)
+
+run_preset() {
+  local preset="$1"; shift
+  local targets=("$@")
+  local dir="build/$preset"
+  echo "=== $preset: configure + build ${targets[*]} (-j$jobs)"
+  cmake --preset "$preset" -DEXO_BUILD_BENCH=OFF >"$dir.configure.log" 2>&1 \
+    || { echo "configure failed: $dir.configure.log"; fail=1; return; }
+  local t0=$(date +%s)
+  if ! cmake --build "$dir" --target "${targets[@]}" -j "$jobs" >"$dir.build.log" 2>&1; then
+    echo "build failed ($dir.build.log):"; grep -m20 -E "error|FAILED" "$dir.build.log"
+    fail=1; return
+  fi
+  echo "    built in $(( $(date +%s) - t0 )) s"
+  for t in "${targets[@]}"; do
+    local exe
+    exe=$(find "$dir/tests" -type f -name "$t" -perm -u+x | head -1)
+    if [[ -z "$exe" ]]; then summary+=("$preset $t: NOT FOUND"); fail=1; continue; fi
+    local log="$dir/$t.log" t1=$(date +%s)
+    if EXO_CONFIG_DIR="$PWD/config" "$exe" --gtest_filter="$filter_out" >"$log" 2>&1; then
+      local n; n=$(grep -oE '\[  PASSED  \] [0-9]+' "$log" | grep -oE '[0-9]+' || echo 0)
+      summary+=("$preset $t: ok ($n tests, $(( $(date +%s) - t1 )) s)")
+    else
+      fail=1
+      summary+=("$preset $t: FAILED ($(( $(date +%s) - t1 )) s, see $log)")
+      grep -m5 -E "ERROR: (Address|Thread|Leak)Sanitizer|runtime error|WARNING: ThreadSanitizer|\[  FAILED  \]" "$log"
+    fi
+  done
+}
+
+if [[ "$which" == asan || "$which" == all ]]; then
+  run_preset asan "${unit[@]}" "${integ[@]}"
+fi
+if [[ "$which" == tsan || "$which" == all ]]; then
+  tsan_targets=()
+  for t in "${unit[@]}" "${integ[@]}"; do
+    skip=0; for s in "${SKIP_TSAN[@]}"; do [[ "$t" == "$s" ]] && skip=1; done
+    if (( skip )); then summary+=("tsan $t: skipped (single-threaded computation)"); else tsan_targets+=("$t"); fi
+  done
+  run_preset tsan "${tsan_targets[@]}"
+fi
+echo
+echo "=== sanitizers: $(( $(date +%s) - start )) s"
+printf '  %s\n' "${summary[@]}"
+passed=0; failed=0
+for s in "${summary[@]}"; do
+  case "$s" in *": ok"*) passed=$((passed+1));; *FAILED*|*"NOT FOUND"*) failed=$((failed+1));; esac
+done
+echo "$passed passed, $failed failed"
+exit $fail
