@@ -112,19 +112,23 @@ TEST(Soak, FullStrategyForAnHourOfSimulatedTime) {
     if (t >= 0.8 * t_end) late = std::max(late, rss);
   }
   const double growth_kib = static_cast<double>(late - warm) / 1024.0;
+  // The learner's own logs grow by design (non-RT, one CycleLog per gait cycle, one UpdateLog
+  // per update): from the warm-up window (≤ 0.4 of the run) to the end that is at most 0.8 of
+  // the cycles. Everything beyond that, plus 256 KiB of allocator slack, is counted as a leak.
+  const double log_kib = 0.8 * static_cast<double>(r.cycles.size()) *
+                         static_cast<double>(sizeof(exo::strategy::CycleLog)) / 1024.0;
   std::printf(
       "soak: %.0f s simulated (%llu ticks) in %.1f s wall (%.0fx), overruns %llu, RT allocations "
       "%llu, telemetry rows %llu (NaN/Inf %llu), RSS after warm-up %.1f MiB, at the end %.1f "
-      "MiB, growth %.0f KiB, cycles %zu, updates %u, state %s\n",
+      "MiB, growth %.0f KiB (learner cycle log <= %.0f KiB, %zu B per cycle), cycles %zu, "
+      "updates %u, state %s\n",
       r.sim_s, static_cast<unsigned long long>(r.exec.ticks), r.wall_s, r.sim_s / r.wall_s,
       static_cast<unsigned long long>(r.exec.overruns),
       static_cast<unsigned long long>(r.allocations_in_loop), static_cast<unsigned long long>(rows),
       static_cast<unsigned long long>(bad), static_cast<double>(warm) / 1048576.0,
-      static_cast<double>(late) / 1048576.0, growth_kib, r.cycles.size(), r.learner.updates,
-      r.safety_state.c_str());
-  // The learner's logs (one CycleLog per cycle, reserved for 4096 cycles; one UpdateLog per
-  // PI²-CMA update) may add a few KiB; anything near a MiB is a leak.
-  EXPECT_LT(growth_kib, 1024.0);
+      static_cast<double>(late) / 1048576.0, growth_kib, log_kib, sizeof(exo::strategy::CycleLog),
+      r.cycles.size(), r.learner.updates, r.safety_state.c_str());
+  EXPECT_LT(growth_kib, log_kib + 256.0);
   fs::remove_all(out);
 }
 
