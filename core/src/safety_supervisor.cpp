@@ -134,8 +134,13 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
                           finite(js.angle_rad) && finite(js.velocity_rad_s);
     if (js_fresh && joint_prev_ok_[j]) {
       constexpr double kLeak = 0.98;  // 50-tick time constant bounds slow model mismatch
-      joint_cons_[j] = kLeak * joint_cons_[j] +
-                       (js.angle_rad - joint_prev_angle_[j] - js.velocity_rad_s * dt_s_);
+      // The time between the two samples: their stamps when both have one (an overrun skips
+      // periods), else one period.
+      const double h = (js.t_ns != 0 && joint_prev_t_ns_[j] != 0 && js.t_ns > joint_prev_t_ns_[j])
+                           ? static_cast<double>(js.t_ns - joint_prev_t_ns_[j]) * 1e-9
+                           : dt_s_;
+      joint_cons_[j] =
+          kLeak * joint_cons_[j] + (js.angle_rad - joint_prev_angle_[j] - js.velocity_rad_s * h);
       cons_trip = cons_trip || (lim_.joint_consistency_max_rad > 0.0 &&
                                 std::fabs(joint_cons_[j]) > lim_.joint_consistency_max_rad);
     } else if (!js_fresh) {
@@ -143,6 +148,7 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
     }
     joint_prev_ok_[j] = js_fresh;
     joint_prev_angle_[j] = js.angle_rad;
+    joint_prev_t_ns_[j] = js.t_ns;
     const ForceState& cs = f->cuffs[j];
     const bool cs_stale =
         (cs.status & status::kStale) != 0 || (cs.t_ns != 0 && cs.t_ns == cuff_t_ns_[j]);

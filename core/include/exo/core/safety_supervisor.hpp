@@ -124,6 +124,7 @@ class SafetySupervisor {
   std::array<double, kMaxJoints> joint_cons_{};
   std::array<double, kMaxJoints> joint_prev_angle_{};
   std::array<bool, kMaxJoints> joint_prev_ok_{};
+  std::array<std::int64_t, kMaxJoints> joint_prev_t_ns_{};
 
   OverrunWindow overruns_;
 
