@@ -29,7 +29,9 @@ run_preset() {
   local targets=("$@")
   local dir="build/$preset"
   echo "=== $preset: configure + build ${targets[*]} (-j$jobs)"
-  cmake --preset "$preset" -DEXO_BUILD_BENCH=OFF >"$dir.configure.log" 2>&1 \
+  # Warnings are the dev build's job (-Werror there); at -O0 GCC reports a few more that would
+  # stop a sanitizer run before it finds anything at run time.
+  cmake --preset "$preset" -DEXO_BUILD_BENCH=OFF -DEXO_WERROR=OFF >"$dir.configure.log" 2>&1 \
     || { echo "configure failed: $dir.configure.log"; fail=1; return; }
   local t0=$(date +%s)
   if ! cmake --build "$dir" --target "${targets[@]}" -j "$jobs" >"$dir.build.log" 2>&1; then
