@@ -2,7 +2,7 @@
 # `exo` subcommands and by the integration tests). apps/exo is the thin executable.
 file(GLOB EXO_FW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/src/*.cpp)
 if(NOT EXO_BUILD_SIM)
-  list(FILTER EXO_FW_SOURCES EXCLUDE REGEX "sim_[a-z_]*\\.cpp$")
+  list(FILTER EXO_FW_SOURCES EXCLUDE REGEX "(sim_[a-z_]*|fault_campaign|fault_report)\\.cpp$")
 endif()
 add_library(exo_firmware STATIC ${EXO_FW_SOURCES})
 target_include_directories(exo_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/firmware/include)
