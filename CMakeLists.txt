@@ -26,8 +26,9 @@ add_library(exo_options INTERFACE)
 target_compile_options(exo_options INTERFACE
   -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wnon-virtual-dtor
   -ffp-contract=off $<$<BOOL:${EXO_WERROR}>:-Werror>
-  # GCC 12 at -O3 reports a false -Wrestrict inside libstdc++'s std::string (GCC bug 105329).
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+  # GCC 12 at -O3 reports a false -Wrestrict inside libstdc++'s std::string (GCC bug 105329)
+  # and a false -Wstringop-overflow on fixed CAN frame arrays (aarch64 -O3 cross build).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-stringop-overflow>)
 if(EXO_SANITIZE)
   target_compile_options(exo_options INTERFACE -fsanitize=${EXO_SANITIZE} -fno-omit-frame-pointer
                                                -fno-sanitize-recover=all)
