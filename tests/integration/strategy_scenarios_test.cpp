@@ -11,9 +11,9 @@
 namespace {
 struct Expect {
   const char* scenario;
-  std::uint32_t max_updates;   // paper: 18 / 38 / 40
-  double max_rms_deg;          // paper: 0.81 / 1.43 / 1.95
-  double max_rms_force_n;      // paper: — / 1.05 / 1.49
+  std::uint32_t max_updates;  // paper: 18 / 38 / 40
+  double max_rms_deg;         // paper: 0.81 / 1.43 / 1.95
+  double max_rms_force_n;     // paper: — / 1.05 / 1.49
 };
 
 void run(const Expect& e) {

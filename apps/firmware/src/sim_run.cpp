@@ -163,7 +163,6 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   // The first convergence (paper: cycles and updates until R < η), and the ASSIST cycles after it
   // until the run ends or the learner relearns.
   std::uint64_t conv_cycle = 0;
-  for (const auto& u : r.updates_log) (void)u;
   bool found = false;
   std::uint32_t updates_at_conv = 0;
   for (std::size_t i = 0; i < r.cycles.size(); ++i) {
