@@ -5,6 +5,7 @@
 // state (controlword 0x0000 "disable voltage" on the wire, the fault in summary.json).
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -61,7 +62,10 @@ std::string replace(std::string s, const std::string& a, const std::string& b) {
 
 // The peer, written to a file by the test: prints one JSON object.
 const char* kPeer = R"PY(
-import can, json, sys, time
+import can, json, logging, sys, time
+# The hub's one-space separator after each frame (see socketcand_hub.hpp) makes python-can log
+# "Bad data: No opening <" for every batch; expected, so keep peer.err for real errors.
+logging.getLogger('can.interfaces.socketcand').setLevel(logging.ERROR)
 host, port, action = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 bus = can.Bus(interface='socketcand', host=host, port=port, channel='can0')
 def frames(dur):
@@ -160,7 +164,10 @@ Result run_scenario(const std::string& action) {
 
 // Read a number/bool/null field from a flat JSON line with python's json (independent parser).
 std::string field(const std::string& json, const std::string& expr) {
-  const fs::path f = fs::temp_directory_path() / "exo_socketcand_field.json";
+  // One file per process: the two tests of this file run in parallel under ctest -j, and a shared
+  // name let one test read the other's JSON (CI failure of session 1).
+  const fs::path f =
+      fs::temp_directory_path() / ("exo_socketcand_field_" + std::to_string(::getpid()) + ".json");
   std::ofstream(f) << json;
   return sh("/usr/bin/python3 -c \"import json; d=json.load(open('" + f.string() + "')); print(" +
             expr + ")\"");
