@@ -9,6 +9,11 @@ option(EXO_BUILD_SIM "Build the SUNDIALS plant, the sim HAL and `exo sim`" ON)
 option(EXO_BUILD_TESTS "Build the unit/integration/timing tests" ON)
 option(EXO_BUILD_BENCH "Build the Google Benchmark executables" ON)
 option(EXO_WERROR "Treat warnings as errors" OFF)
+# CLI11 (header-only, ~10 s of parse and instantiation per TU), GoogleTest and Eigen dominate the
+# compile time; precompiling them once per target roughly halves a clean build on 2 cores, which
+# is what keeps .ci/run (host + two cross builds) inside its budget. OFF for tools that do not
+# understand GCC's .gch (clang-tidy with a GCC build directory).
+option(EXO_PCH "Precompile the heavy third-party headers once per target" ON)
 set(EXO_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread | empty")
 
 set(CMAKE_CXX_STANDARD 20)
@@ -35,6 +40,13 @@ if(EXO_SANITIZE)
   target_link_options(exo_options INTERFACE -fsanitize=${EXO_SANITIZE})
   target_compile_definitions(exo_options INTERFACE EXO_SANITIZER_BUILD=1)
 endif()
+
+# exo_pch(<target> <header>...): precompiled headers for a target when EXO_PCH is ON.
+function(exo_pch target)
+  if(EXO_PCH)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
 
 # ---- dependencies (Debian packages only; see README "Dependencies") ------------------------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

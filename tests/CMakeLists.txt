@@ -8,6 +8,7 @@
 function(exo_add_test name)
   cmake_parse_arguments(T "TIMING" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  exo_pch(${name} <gtest/gtest.h> <Eigen/Dense>)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main exo_options)
   target_compile_definitions(${name} PRIVATE EXO_SOURCE_DIR="${EXO_SOURCE_DIR}"
                                              EXO_CONFIG_DIR="${EXO_CONFIG_DIR}")
@@ -32,6 +33,7 @@ function(exo_add_bench name)
     return()
   endif()
   add_executable(${name} ${B_SOURCES})
+  exo_pch(${name} <benchmark/benchmark.h> <Eigen/Dense>)
   target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark exo_options)
   target_compile_definitions(${name} PRIVATE EXO_SOURCE_DIR="${EXO_SOURCE_DIR}"
                                              EXO_CONFIG_DIR="${EXO_CONFIG_DIR}")

@@ -13,7 +13,7 @@ void JitterStats::record(std::int64_t latency_ns) noexcept {
   const std::int64_t ns = std::max<std::int64_t>(latency_ns, 0);
   const auto us = static_cast<std::uint64_t>(ns / 1000);
   if (us < kBins) {
-    ++bins_[us];
+    ++bins_[static_cast<std::size_t>(us)];  // < kBins, so it fits a 32-bit size_t too
   } else {
     ++overflow_;
   }
@@ -26,7 +26,7 @@ void JitterStats::record(std::int64_t latency_ns) noexcept {
 void JitterStats::add_bin(std::uint64_t us, std::uint64_t count) noexcept {
   if (count == 0) return;
   if (us < kBins) {
-    bins_[us] += static_cast<std::uint32_t>(count);
+    bins_[static_cast<std::size_t>(us)] += static_cast<std::uint32_t>(count);
   } else {
     overflow_ += count;
   }
@@ -81,7 +81,8 @@ double JitterStats::percentile_us(double q) const noexcept {
 
 std::uint64_t JitterStats::count_at_least_us(std::uint64_t us) const noexcept {
   std::uint64_t n = overflow_;
-  for (std::size_t i = std::min<std::size_t>(us, kBins); i < kBins; ++i) n += bins_[i];
+  const auto first = static_cast<std::size_t>(std::min<std::uint64_t>(us, kBins));
+  for (std::size_t i = first; i < kBins; ++i) n += bins_[i];
   return n;
 }
 

@@ -102,7 +102,8 @@ bool SocketcandBus::wait_for(sc::Kind k, long long deadline_ms, const char* what
     const int pr = ::poll(&p, 1, static_cast<int>(left));
     if (pr < 0 && errno == EINTR) continue;
     if (pr <= 0) continue;
-    const ssize_t r = ::recv(fd_, rx_.write_ptr(), rx_.write_space(), 0);
+    const auto w = rx_.writable();
+    const ssize_t r = ::recv(fd_, w.data, w.size, 0);
     if (r == 0) {
       err_ = std::string("socketcand: connection closed while waiting for ") + what;
       return false;
@@ -264,9 +265,9 @@ std::size_t SocketcandBus::receive(std::span<CanFrame> out) noexcept {
   };
   drain();
   for (int k = 0; k < kMaxRecvPerCall && n < out.size() && fd_ >= 0; ++k) {
-    const std::size_t space = rx_.write_space();
-    if (space == 0) break;
-    const ssize_t r = ::recv(fd_, rx_.write_ptr(), space, MSG_DONTWAIT);
+    const auto w = rx_.writable();
+    if (w.size == 0) break;
+    const ssize_t r = ::recv(fd_, w.data, w.size, MSG_DONTWAIT);
     if (r == 0) {
       lost();
       break;

@@ -211,7 +211,8 @@ void SocketcandHub::poll_once(int timeout_ms) {
       const short ev = p[i + 1].revents;
       if (c.fd < 0 || ev == 0) continue;
       if (ev & (POLLIN | POLLHUP | POLLERR)) {
-        const ssize_t k = ::recv(c.fd, c.in.write_ptr(), c.in.write_space(), MSG_DONTWAIT);
+        const auto w = c.in.writable();
+        const ssize_t k = ::recv(c.fd, w.data, w.size, MSG_DONTWAIT);
         if (k == 0 || (k < 0 && errno != EAGAIN && errno != EINTR)) {
           drop(c);
           continue;

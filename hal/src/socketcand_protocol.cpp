@@ -250,20 +250,19 @@ std::size_t format_frame(char* out, std::size_t cap, const CanFrame& f) noexcept
   return p;
 }
 
-char* Stream::write_ptr() noexcept { return buf_.data() + end_; }
-
-std::size_t Stream::write_space() noexcept {
+Stream::Span Stream::writable() noexcept {
   if (begin_ > 0) {
     std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
     end_ -= begin_;
     begin_ = 0;
   }
-  return buf_.size() - end_;
+  return {buf_.data() + end_, buf_.size() - end_};
 }
 
 std::size_t Stream::push(const char* data, std::size_t n) noexcept {
-  const std::size_t k = n < write_space() ? n : write_space();
-  if (k > 0) std::memcpy(write_ptr(), data, k);
+  const Span w = writable();
+  const std::size_t k = n < w.size ? n : w.size;
+  if (k > 0) std::memcpy(w.data, data, k);
   commit(k);
   return k;
 }

@@ -41,7 +41,7 @@ struct Stamp {
 struct Stamper final : RtTask {
   explicit Stamper(std::size_t n) : s(n) {}
   void tick(const TickContext& c) noexcept override {
-    s[c.index] = Stamp{raw_ns(), c.planned_ns, c.skipped};
+    s[static_cast<std::size_t>(c.index)] = Stamp{raw_ns(), c.planned_ns, c.skipped};
     if (c.index == spin_at) {
       const std::int64_t until = raw_ns() + spin_ns;
       while (raw_ns() < until) {

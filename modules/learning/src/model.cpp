@@ -246,9 +246,10 @@ Model load_model(const std::filesystem::path& path) {
                      " (header says " + std::to_string(size) + " payload bytes, file has " +
                      std::to_string(buf.size() - kHeader) + ")");
   const unsigned char* p = buf.data() + kHeader;
-  if (crc32(p, size) != crc) throw ModelError(name + ": checksum mismatch (file corrupted)");
+  const auto n = static_cast<std::size_t>(size);  // == buf.size() - kHeader, checked above
+  if (crc32(p, n) != crc) throw ModelError(name + ": checksum mismatch (file corrupted)");
 
-  Reader r(p, size, name);
+  Reader r(p, n, name);
   Model m;
   try {
     m.config_name = r.str("config name");

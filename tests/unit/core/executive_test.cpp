@@ -24,6 +24,9 @@
 #include "exo/core/virtual_clock.hpp"
 
 namespace {
+// Tick indices are 64-bit; vectors index with size_t, which is 32-bit on armhf.
+constexpr std::size_t ix(std::uint64_t i) noexcept { return static_cast<std::size_t>(i); }
+
 using namespace exo::core;
 
 constexpr std::int64_t kMs = 1'000'000;
@@ -38,8 +41,9 @@ ExecutiveConfig virtual_cfg() {
 struct Recorder final : RtTask {
   explicit Recorder(VirtualClock& c, std::size_t n) : clock(c), ctx(n) {}
   void tick(const TickContext& t) noexcept override {
-    if (t.index < ctx.size()) ctx[t.index] = t;
-    if (t.index < cost_ns.size() && cost_ns[t.index] > 0) clock.advance_ns(cost_ns[t.index]);
+    if (t.index < ctx.size()) ctx[ix(t.index)] = t;
+    if (t.index < cost_ns.size() && cost_ns[ix(t.index)] > 0)
+      clock.advance_ns(cost_ns[ix(t.index)]);
   }
   VirtualClock& clock;
   std::vector<TickContext> ctx;
@@ -56,10 +60,10 @@ TEST(Executive, VirtualScheduleIsExactlyOnePeriodApart) {
   EXPECT_FALSE(rep.rt_degraded);  // RT setup is not applied to a virtual run
   for (std::uint64_t k = 0; k < 1000; ++k) {
     const auto planned = 123 + static_cast<std::int64_t>(k + 1) * kMs;
-    ASSERT_EQ(r.ctx[k].index, k);
-    ASSERT_EQ(r.ctx[k].planned_ns, planned);
-    ASSERT_EQ(r.ctx[k].actual_ns, planned);  // lock-step: zero wake-up latency
-    ASSERT_EQ(r.ctx[k].period_ns, kMs);
+    ASSERT_EQ(r.ctx[ix(k)].index, k);
+    ASSERT_EQ(r.ctx[ix(k)].planned_ns, planned);
+    ASSERT_EQ(r.ctx[ix(k)].actual_ns, planned);  // lock-step: zero wake-up latency
+    ASSERT_EQ(r.ctx[ix(k)].period_ns, kMs);
   }
   EXPECT_EQ(rep.latency.max_us(), 0.0);
   EXPECT_EQ(clock.now_ns(), 123 + 1000 * kMs);
@@ -84,8 +88,8 @@ TEST(Executive, InjectedOverrunIsCountedAndSkipsToNextFutureDeadline) {
     EXPECT_EQ(r.ctx[11].overruns, 1u);
     EXPECT_EQ(r.ctx[11].skipped, static_cast<std::uint64_t>(missed));
     for (std::uint64_t k = 11; k < 40; ++k) {
-      EXPECT_EQ(r.ctx[k].planned_ns, static_cast<std::int64_t>(k + 1) * kMs + missed * kMs);
-      EXPECT_GE(r.ctx[k].planned_ns, r.ctx[10].planned_ns + cost);  // never in the past
+      EXPECT_EQ(r.ctx[ix(k)].planned_ns, static_cast<std::int64_t>(k + 1) * kMs + missed * kMs);
+      EXPECT_GE(r.ctx[ix(k)].planned_ns, r.ctx[10].planned_ns + cost);  // never in the past
     }
     EXPECT_EQ(rep.budget_breaches, 1u);  // 1.5 ms is also above the 300 µs budget
     EXPECT_FALSE(rep.overrun_limit_tripped);
@@ -114,7 +118,7 @@ TEST(Executive, OverrunLimitPerWindowTripsOnlyWhenExceeded) {
     Executive ex(c, clock);
     Recorder r(clock, 300);
     r.cost_ns.assign(300, 0);
-    for (auto k : over_ticks) r.cost_ns[k] = 1'200'000;
+    for (auto k : over_ticks) r.cost_ns[ix(k)] = 1'200'000;
     const RunReport rep = ex.run(r, nullptr, 300);
     if (out != nullptr) *out = r.ctx;
     EXPECT_EQ(rep.overruns, over_ticks.size());
@@ -187,7 +191,7 @@ inline void plant_step(double& x, double& v, double k, double t) {
 inline double next_gain(double k, double cost) { return k + 0.5 * std::tanh(cost - 0.01); }
 
 struct Loop final : RtTask, BackgroundTask {
-  Loop(std::uint64_t n, LoopChannel* ch) : xs(n), tel(ch) {}
+  Loop(std::uint64_t n, LoopChannel* ch) : xs(ix(n)), tel(ch) {}
   // RT side.
   void tick(const TickContext& c) noexcept override {
     if (arm_guard && c.index == 0) {
@@ -198,7 +202,7 @@ struct Loop final : RtTask, BackgroundTask {
     const double t = static_cast<double>(c.planned_ns) * 1e-9;
     plant_step(x, v, g.k, t);
     cost += x * x;
-    xs[c.index] = x;
+    xs[ix(c.index)] = x;
     if (tel != nullptr) tel->push(LoopRecord{c.planned_ns, c.index, x, v, g.k});
     if (leak_at == c.index) leaked = new int(1);
     if ((c.index + 1) % kCycleTicks == 0) {
@@ -241,12 +245,12 @@ struct Loop final : RtTask, BackgroundTask {
 
 // Reference: the same computation as a plain loop, no executive, no threads.
 std::vector<double> reference_loop(std::uint64_t n) {
-  std::vector<double> xs(n);
+  std::vector<double> xs(ix(n));
   double x = 0.2, v = 0.0, cost = 0.0, k = 4.0;
   for (std::uint64_t i = 0; i < n; ++i) {
     plant_step(x, v, k, static_cast<double>((i + 1) * 1'000'000) * 1e-9);
     cost += x * x;
-    xs[i] = x;
+    xs[ix(i)] = x;
     if ((i + 1) % kCycleTicks == 0) {  // the executive waits for the learner: new k next tick
       k = next_gain(k, cost / static_cast<double>(kCycleTicks));
       cost = 0;

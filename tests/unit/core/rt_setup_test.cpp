@@ -109,7 +109,13 @@ TEST(RtSetup, RequireRtRefusesToRunWhenDegraded) {
 // As an unprivileged user (uid 65534, the "nobody" of platform.md §0) SCHED_FIFO is refused
 // with EPERM; the run still completes and says so on one line.
 TEST(RtSetupDeathTest, UnprivilegedRunIsDegradedNotFatal) {
+#ifdef EXO_UNDER_EMULATION
+  // "threadsafe" re-executes the test binary, which qemu-user cannot do without binfmt_misc
+  // (execv: Exec format error); a plain fork works under emulation.
+  GTEST_FLAG_SET(death_test_style, "fast");
+#else
   GTEST_FLAG_SET(death_test_style, "threadsafe");
+#endif
   if (geteuid() != 0) {
     rlimit rl{};
     getrlimit(RLIMIT_RTPRIO, &rl);

@@ -62,14 +62,21 @@ std::size_t format_send(char* out, std::size_t cap, const CanFrame& f) noexcept;
 std::size_t format_frame(char* out, std::size_t cap, const CanFrame& f) noexcept;
 
 // Byte stream -> messages, in a fixed buffer (the TCP receive side of both ends). Write into
-// write_ptr()/write_space(), commit(n), then next() until false. Bytes outside "< ... >" and
-// over-long messages are skipped and counted (garbage()).
+// writable(), commit(n), then next() until false. Bytes outside "< ... >" and over-long
+// messages are skipped and counted (garbage()).
 class Stream {
  public:
   static constexpr std::size_t kCapacity = 8192;
 
-  char* write_ptr() noexcept;
-  std::size_t write_space() noexcept;  // compacts first
+  // Where to write and how much, from one call: compaction moves the end, so a pointer taken
+  // before it is stale. (An earlier write_ptr()/write_space() pair was called as two arguments
+  // of recv(); their order of evaluation is unspecified, GCC evaluates them left to right on ARM
+  // and recv() overran the buffer by the compacted bytes — found by the armhf/aarch64 tests.)
+  struct Span {
+    char* data;
+    std::size_t size;
+  };
+  Span writable() noexcept;
   void commit(std::size_t n) noexcept { end_ += n; }
   // Copy in (tests, fuzzing); returns bytes accepted.
   std::size_t push(const char* data, std::size_t n) noexcept;
