@@ -25,6 +25,8 @@ int cmd_sim(int argc, char** argv) {
   app.add_option("--law", law, "override the assist law: tde_cfontsm|sac");
   app.add_option("--log-every", opt.log_every, "ticks per logged telemetry record");
   app.add_flag("--realtime", opt.realtime, "run on the monotonic clock at 1 kHz (not lock-step)");
+  app.add_flag("--record", opt.record,
+               "flight recorder: every tick's inputs and outputs to DIR/replay.bin (exo replay)");
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   app.add_flag("--quiet", quiet, "no progress bar");
   try {

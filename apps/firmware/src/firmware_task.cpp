@@ -1,5 +1,7 @@
 #include "exo/firmware/firmware_task.hpp"
 
+#include <cstring>
+
 #include "exo/core/alloc_guard.hpp"
 
 namespace exo::firmware {
@@ -13,6 +15,7 @@ FirmwareTask::FirmwareTask(exo::hal::Hal& hal, exo::strategy::AssistTick& strate
 
 void FirmwareTask::tick(const exo::core::TickContext& ctx) noexcept {
   const exo::hal::HalStatus hs = hal_.read(frame_);
+  const bool first = !started_;
   if (!started_) {
     started_ = true;
     strategy_.start(frame_);
@@ -29,13 +32,39 @@ void FirmwareTask::tick(const exo::core::TickContext& ctx) noexcept {
                   (ctx.overrun ? status::kOverrun : status::kOk);
   ti.overrun_limit_tripped = ctx.overrun_limit_tripped;
   ti.watchdog_ok = !ctx.watchdog_tripped;
+  const std::uint32_t policy_before = strategy_.policy_id();
+  const std::uint64_t rejected_before = strategy_.rejected_policies();
   strategy_.step(frame_, ti, cmd_, rec_);
   (void)hal_.write(cmd_);
+  if (replay_ != nullptr) record(first, ti, policy_before, rejected_before);
   if (ctx.index % log_every_ == 0 && !telemetry_.try_push(rec_)) ++dropped_;
   if (ctx.index == last_tick_) {
     exo::alloc_guard::disarm();
     allocations_ = exo::alloc_guard::count();
   }
+}
+
+void FirmwareTask::record(bool first, const exo::strategy::AssistTick::TickInputs& ti,
+                          std::uint32_t policy_before, std::uint64_t rejected_before) noexcept {
+  ReplayTick t;
+  t.in = frame_;
+  t.out = cmd_;
+  t.tick = ti.tick;
+  t.hal_status = ti.hal_status;
+  // Policy ids are unique and non-zero, so a popped message either changed the id or was
+  // rejected (counted): nothing else pops the tick's policy ring.
+  const bool taken =
+      strategy_.policy_id() != policy_before || strategy_.rejected_policies() != rejected_before;
+  t.flags = (first ? ReplayTick::kStarted : 0u) | (taken ? ReplayTick::kPolicyTaken : 0u);
+  t.overrun_limit_tripped = ti.overrun_limit_tripped ? 1 : 0;
+  t.watchdog_ok = ti.watchdog_ok ? 1 : 0;
+  t.mode = static_cast<std::uint8_t>(strategy_.mode());
+  t.safety = static_cast<std::uint8_t>(strategy_.supervisor().state());
+  t.policy_id = strategy_.policy_id();
+  replay_rec_.kind = ReplayKind::kTick;
+  replay_rec_.payload_size = sizeof(ReplayTick);
+  std::memcpy(replay_rec_.payload.data(), &t, sizeof(t));
+  if (!replay_->try_push(replay_rec_)) ++replay_dropped_;
 }
 
 void FirmwareTask::finish() noexcept {

@@ -11,11 +11,14 @@ LearnerTask::LearnerTask(exo::strategy::Learner& learner, TelemetryRing& telemet
       progress_(progress) {}
 
 bool LearnerTask::pending() const noexcept {
-  return learner_.pending() || telemetry_.size() >= TelemetryRing::capacity() / 2;
+  return learner_.pending() || telemetry_.size() >= TelemetryRing::capacity() / 2 ||
+         (replay_ != nullptr && replay_->pending());
 }
 
 void LearnerTask::run_once() {
+  if (replay_ != nullptr) replay_->forward_reports();
   learner_.run_once();
+  if (replay_ != nullptr) replay_->forward_policies();
   drain();
   if (progress_) progress(last_tick_);
 }
@@ -26,6 +29,7 @@ void LearnerTask::drain() {
     last_tick_ = r.tick;
     if (csv_ != nullptr) csv_->write(r);
   }
+  if (replay_ != nullptr) replay_->drain();
 }
 
 void LearnerTask::progress(std::uint64_t tick) {

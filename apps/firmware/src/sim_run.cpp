@@ -16,6 +16,7 @@
 #include "exo/firmware/firmware_config.hpp"
 #include "exo/firmware/firmware_task.hpp"
 #include "exo/firmware/learner_task.hpp"
+#include "exo/firmware/replay_log.hpp"
 #include "exo/firmware/tick_csv.hpp"
 #include "exo/learning/model.hpp"
 #include "exo/sim/scenario.hpp"
@@ -113,7 +114,15 @@ SimRunResult run_sim(const SimRunOptions& opt) {
 
   auto channels = std::make_unique<exo::strategy::Channels>();
   auto telemetry = std::make_unique<TelemetryRing>();
-  exo::strategy::AssistTick tick(fc.assist, *channels);
+  // Recording: the tick gets its own channels; the logger forwards (and logs) between them.
+  const bool record = opt.record && !opt.out.empty();
+  std::unique_ptr<exo::strategy::Channels> tick_channels;
+  std::unique_ptr<ReplayRing> replay_ring;
+  if (record) {
+    tick_channels = std::make_unique<exo::strategy::Channels>();
+    replay_ring = std::make_unique<ReplayRing>();
+  }
+  exo::strategy::AssistTick tick(fc.assist, record ? *tick_channels : *channels);
   exo::strategy::LearnerConfig lc;
   lc.protocol = sf.protocol;
   lc.pi2 = fc.pi2;
@@ -130,8 +139,24 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   }
   const auto n_ticks = static_cast<std::uint64_t>(
       std::llround(duration / (static_cast<double>(fc.executive.period_ns) * 1e-9)));
+  std::unique_ptr<ReplayLogger> replay;
+  if (record) {
+    std::ostringstream info;
+    info << "exo sim flight recorder\nscenario: " << opt.scenario.string()
+         << "\nconfig_dir: " << opt.config_dir.string() << "\nseed: " << seed
+         << "\nduration_s: " << duration
+         << "\nsearch_space: " << exo::strategy::to_string(sf.protocol.space)
+         << "\nassist_law: " << exo::strategy::to_string(sf.protocol.law)
+         << "\nrealtime: " << opt.realtime << "\ncompiler: " << __VERSION__
+         << "\n--- scenario file ---\n"
+         << std::ifstream(opt.scenario).rdbuf();
+    replay = std::make_unique<ReplayLogger>(opt.out / "replay.bin", fc.assist, info.str(),
+                                            opt.log_every, *tick_channels, *channels, *replay_ring);
+  }
   LearnerTask bg(learner, *telemetry, csv.get(), n_ticks, opt.progress);
+  bg.set_replay(replay.get());
   FirmwareTask fw(hal, tick, *telemetry, opt.log_every);
+  fw.set_replay(replay_ring.get());
   fw.set_last_tick(n_ticks - 1);
 
   exo::core::Executive exec(fc.executive, *clock);
@@ -141,6 +166,12 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   fw.finish();
   bg.run_once();  // the last report and records
   bg.drain();
+  if (replay) {
+    replay->finish(fw.replay_dropped());
+    r.replay_ticks = replay->ticks();
+    r.replay_policies = replay->policies();
+    r.replay_dropped = fw.replay_dropped() + replay->gaps();
+  }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (opt.progress) std::fprintf(stderr, "\n");
   hal.safe_stop();
@@ -224,6 +255,9 @@ std::string summary_json(const SimRunResult& r) {
     << "  \"allocations_in_loop\": " << r.allocations_in_loop << ",\n"
     << "  \"telemetry_dropped\": " << r.telemetry_dropped << ",\n"
     << "  \"reports_dropped\": " << r.reports_dropped << ",\n"
+    << "  \"replay_ticks\": " << r.replay_ticks << ",\n"
+    << "  \"replay_policies\": " << r.replay_policies << ",\n"
+    << "  \"replay_dropped\": " << r.replay_dropped << ",\n"
     << "  \"safety_state\": \"" << r.safety_state << "\",\n"
     << "  \"fault_reason\": \"" << r.fault_reason << "\",\n"
     << "  \"ticks\": " << r.exec.ticks << ",\n"

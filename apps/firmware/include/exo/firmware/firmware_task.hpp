@@ -7,6 +7,7 @@
 
 #include "exo/core/executive.hpp"
 #include "exo/core/spsc_ring.hpp"
+#include "exo/firmware/replay_log.hpp"
 #include "exo/hal/hal.hpp"
 #include "exo/strategy/assist_tick.hpp"
 #include "exo/strategy/tick_record.hpp"
@@ -26,6 +27,10 @@ class FirmwareTask final : public exo::core::RtTask {
   std::uint64_t allocations() const noexcept { return allocations_; }
   std::uint64_t telemetry_dropped() const noexcept { return dropped_; }
   std::uint64_t hal_faults() const noexcept { return hal_faults_; }
+  // Flight recorder for `exo replay` (off when null): every tick's inputs and outputs go into
+  // the ring; the non-RT ReplayLogger writes them. Set before the run.
+  void set_replay(ReplayRing* ring) noexcept { replay_ = ring; }
+  std::uint64_t replay_dropped() const noexcept { return replay_dropped_; }
   // The guard is disarmed on the RT thread right after this tick (the run's last), so the
   // executive's own teardown is not counted against the loop.
   void set_last_tick(std::uint64_t index) noexcept { last_tick_ = index; }
@@ -33,6 +38,9 @@ class FirmwareTask final : public exo::core::RtTask {
   void finish() noexcept;
 
  private:
+  void record(bool first, const exo::strategy::AssistTick::TickInputs& ti,
+              std::uint32_t policy_before, std::uint64_t rejected_before) noexcept;
+
   exo::hal::Hal& hal_;
   exo::strategy::AssistTick& strategy_;
   TelemetryRing& telemetry_;
@@ -40,6 +48,9 @@ class FirmwareTask final : public exo::core::RtTask {
   SensorFrame frame_{};
   CommandFrame cmd_{};
   exo::strategy::TickRecord rec_{};
+  ReplayRecord replay_rec_{};
+  ReplayRing* replay_ = nullptr;
+  std::uint64_t replay_dropped_ = 0;
   bool started_ = false;
   std::uint64_t last_tick_ = ~std::uint64_t{0};
   std::uint64_t allocations_ = 0;

@@ -9,6 +9,7 @@
 
 #include "exo/core/executive.hpp"
 #include "exo/firmware/firmware_task.hpp"
+#include "exo/firmware/replay_log.hpp"
 #include "exo/firmware/tick_csv.hpp"
 #include "exo/strategy/learner.hpp"
 
@@ -24,6 +25,9 @@ class LearnerTask final : public exo::core::BackgroundTask {
   bool pending() const noexcept override;
   void run_once() override;
   void drain();  // final drain after the run
+  // Recording for `exo replay`: the logger sits between the tick's and the learner's channels
+  // (reports forwarded before the learner runs, its policies after) and writes the log.
+  void set_replay(ReplayLogger* logger) noexcept { replay_ = logger; }
 
  private:
   void progress(std::uint64_t tick);
@@ -33,6 +37,7 @@ class LearnerTask final : public exo::core::BackgroundTask {
   TickCsvWriter* csv_;
   std::uint64_t total_ticks_;
   bool progress_;
+  ReplayLogger* replay_ = nullptr;
   std::uint64_t last_tick_ = 0;
   std::chrono::steady_clock::time_point last_print_{};
 };

@@ -27,6 +27,7 @@ struct SimRunOptions {
   bool progress = true;
   bool plots = true;
   std::uint32_t log_every = 10;  // telemetry decimation (ticks per logged record)
+  bool record = false;           // flight recorder: out/replay.bin for `exo replay`
 };
 
 struct SimRunResult {
@@ -47,6 +48,7 @@ struct SimRunResult {
   std::uint64_t allocations_in_loop = 0;
   std::uint64_t telemetry_dropped = 0;
   std::uint64_t reports_dropped = 0;
+  std::uint64_t replay_ticks = 0, replay_policies = 0, replay_dropped = 0;  // with opt.record
   std::string safety_state, fault_reason;
   std::uint64_t fault_tick = 0;
   double wall_s = 0.0, sim_s = 0.0;
