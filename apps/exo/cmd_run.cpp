@@ -11,11 +11,13 @@
 // The controller here is a placeholder hold-position law (PD to the angle at enable, small
 // gains); the lead wires the full strategy in later.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,8 @@
 #include "exo/core/alloc_guard.hpp"
 #include "exo/core/clock.hpp"
 #include "exo/core/executive.hpp"
+#include "exo/firmware/firmware_task.hpp"
+#include "exo/firmware/udp_stream.hpp"
 #include "exo/hal/recording_bus.hpp"
 #include "exo/hal/socketcan_bus.hpp"
 #include "exo/hal/socketcand_bus.hpp"
@@ -73,8 +77,23 @@ class RunTask final : public core::RtTask {
     }
     cmd_.tick = frame_.tick = ticks_++;
     (void)hal_.write(cmd_);
+    if (tele_ != nullptr) {
+      strategy::TickRecord r{};
+      r.tick = cmd_.tick;
+      r.t_s = static_cast<double>(cmd_.tick) * period_s_;
+      r.theta_e = frame_.joints[0].angle_rad;
+      r.dtheta_e = frame_.joints[0].velocity_rad_s;
+      r.theta_d = hold_[0];
+      r.force = frame_.cuffs[0].force_n;
+      r.torque = cmd_.torque_nm[0];
+      r.mode = static_cast<std::uint32_t>(cmd_.mode);
+      (void)tele_->try_push(r);
+    }
   }
+  void set_period_s(double p) noexcept { period_s_ = p; }
   std::uint64_t enabled_ticks() const { return enabled_ticks_; }
+  // Live view: one TickRecord per tick into the ring (wait-free; a full ring drops the record).
+  void set_telemetry(firmware::TelemetryRing* ring) noexcept { tele_ = ring; }
 
  private:
   hal::SpexHal& hal_;
@@ -84,6 +103,25 @@ class RunTask final : public core::RtTask {
   std::array<double, kMaxJoints> hold_{};
   bool holding_ = false;
   std::uint64_t ticks_ = 0, enabled_ticks_ = 0;
+  firmware::TelemetryRing* tele_ = nullptr;
+  double period_s_ = 0.001;
+};
+
+// Non-RT side of the live view: drains the telemetry ring into the UDP stream.
+class UdpTask final : public core::BackgroundTask {
+ public:
+  UdpTask(firmware::TelemetryRing& ring, firmware::UdpStream& udp, std::size_t batch)
+      : ring_(ring), udp_(udp), batch_(batch == 0 ? 1 : batch) {}
+  bool pending() const noexcept override { return ring_.size() >= batch_; }
+  void run_once() override {
+    strategy::TickRecord r;
+    while (ring_.try_pop(r)) udp_.offer(r);
+  }
+
+ private:
+  firmware::TelemetryRing& ring_;
+  firmware::UdpStream& udp_;
+  std::size_t batch_;
 };
 
 std::string json_escape(std::string_view s) {
@@ -111,6 +149,15 @@ int cmd_run(int argc, char** argv) {
   app.add_option("--iface", iface, "override [bus] interface");
   app.add_option("--kp", kp, "hold-position gain [N·m/rad]");
   app.add_option("--kd", kd, "hold-position damping [N·m·s/rad]");
+  firmware::UdpStreamOptions udp_opt;
+  udp_opt.signals = "theta_e,dtheta_e,theta_d,force,torque";
+  app.add_option("--udp", udp_opt.port, "live view: JSON datagrams to 127.0.0.1:PORT (PlotJuggler)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--udp-signals", udp_opt.signals, "comma-separated TickRecord fields to stream")
+      ->capture_default_str();
+  app.add_option("--udp-rate", udp_opt.rate_hz, "datagrams per second")
+      ->check(CLI::Range(1.0, 500.0))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -124,6 +171,17 @@ int cmd_run(int argc, char** argv) {
     return 2;
   }
   if (!iface.empty()) p.interface = iface;
+  std::unique_ptr<firmware::UdpStream> udp;
+  std::unique_ptr<firmware::TelemetryRing> tele;
+  if (udp_opt.port != 0) {
+    try {
+      udp = std::make_unique<firmware::UdpStream>(udp_opt);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "exo run: %s\n", e.what());
+      return 2;
+    }
+    tele = std::make_unique<firmware::TelemetryRing>();
+  }
   fs::create_directories(out);
   const auto period = static_cast<std::int64_t>(std::llround(1e9 / p.control_rate_hz));
   const auto ticks = static_cast<std::uint64_t>(std::llround(duration * p.control_rate_hz));
@@ -210,8 +268,17 @@ int cmd_run(int argc, char** argv) {
     TimeSourceClock clock(*time, bus_name == "virtual");
     core::Executive exec(ec, clock);
     RunTask task(spex, kp, kd);
+    task.set_period_s(static_cast<double>(period) * 1e-9);
+    task.set_telemetry(tele.get());
+    std::unique_ptr<UdpTask> udp_task;
+    if (udp) {
+      udp_task = std::make_unique<UdpTask>(
+          *tele, *udp,
+          static_cast<std::size_t>(std::max(1.0, p.control_rate_hz / udp_opt.rate_hz)));
+    }
     exo::alloc_guard::reset();
-    rep = exec.run(task, nullptr, ticks);
+    rep = exec.run(task, udp_task.get(), ticks);
+    if (udp_task) udp_task->run_once();
     alloc = exo::alloc_guard::count();
     enabled_ticks = task.enabled_ticks();
     spex.stop();
@@ -233,6 +300,8 @@ int cmd_run(int argc, char** argv) {
   js << "  \"allocations_in_loop\": " << alloc << ",\n";
   js << "  \"alloc_guard_installed\": " << (alloc_hooked ? "true" : "false") << ",\n";
   js << "  \"overruns\": " << rep.overruns << ",\n";
+  js << "  \"udp_sent\": " << (udp ? udp->sent() : 0) << ",\n";
+  js << "  \"udp_errors\": " << (udp ? udp->errors() : 0) << ",\n";
   js << "  \"drives\": [";
   for (std::size_t j = 0; j < p.joints.size(); ++j) {
     const auto& d = spex.drive(j);

@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <stdexcept>
 
 #include "command.hpp"
 #include "exo/firmware/sim_run.hpp"
+#include "exo/firmware/udp_stream.hpp"
 
 namespace {
 int cmd_sim(int argc, char** argv) {
@@ -27,6 +29,14 @@ int cmd_sim(int argc, char** argv) {
   app.add_flag("--realtime", opt.realtime, "run on the monotonic clock at 1 kHz (not lock-step)");
   app.add_flag("--record", opt.record,
                "flight recorder: every tick's inputs and outputs to DIR/replay.bin (exo replay)");
+  std::string udp_signals = opt.udp.signals;
+  app.add_option("--udp", opt.udp.port, "live view: JSON datagrams to 127.0.0.1:PORT (PlotJuggler)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--udp-signals", udp_signals, "comma-separated TickRecord fields to stream")
+      ->capture_default_str();
+  app.add_option("--udp-rate", opt.udp.rate_hz, "datagrams per second of record time")
+      ->check(CLI::Range(1.0, 500.0))
+      ->capture_default_str();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   app.add_flag("--quiet", quiet, "no progress bar");
   try {
@@ -42,6 +52,15 @@ int cmd_sim(int argc, char** argv) {
   if (app.count("--duration") > 0) opt.duration_s = duration;
   if (!space.empty()) opt.search_space = space;
   if (!law.empty()) opt.assist_law = law;
+  opt.udp.signals = udp_signals;
+  if (opt.udp.port != 0) {
+    try {
+      exo::firmware::UdpStream probe(opt.udp);  // names, rate, socket: fail before the run
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "exo sim: %s\n", e.what());
+      return 2;
+    }
+  }
   opt.plots = !no_plots;
   opt.progress = !quiet;
   const auto r = exo::firmware::run_sim(opt);

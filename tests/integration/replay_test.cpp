@@ -1,15 +1,23 @@
 // `exo sim --record` + `exo replay`: the replay reruns the strategy tick on the logged inputs and
 // must reproduce every logged CommandFrame bit for bit; a changed input must show up as a
 // mismatch, a damaged log must be refused.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "exo/firmware/replay_log.hpp"
 
@@ -225,3 +233,135 @@ TEST_F(Replay, DamagedLogsAreRefused) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// UDP live view: `exo sim --realtime --udp PORT` sends flat JSON objects at the requested rate.
+
+namespace {
+
+class UdpListener {
+ public:
+  UdpListener() {
+    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = 0;  // ephemeral
+    ok_ = fd_ >= 0 && ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0;
+    socklen_t len = sizeof(a);
+    ok_ = ok_ && ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+    port_ = ntohs(a.sin_port);
+    timeval tv{0, 200000};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  }
+  ~UdpListener() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool ok() const { return ok_; }
+  int port() const { return port_; }
+  // One datagram or "" after the timeout.
+  std::string receive() {
+    char buf[65536];
+    const ssize_t n = ::recv(fd_, buf, sizeof(buf), 0);
+    return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+  }
+
+ private:
+  int fd_ = -1;
+  int port_ = 0;
+  bool ok_ = false;
+};
+
+struct Datagram {
+  std::string text;
+  double wall_s;
+};
+
+}  // namespace
+
+TEST(UdpLiveView, RealtimeSimStreamsJsonAtTheRequestedRate) {
+  if (!fs::exists("/usr/bin/python3")) GTEST_SKIP() << "/usr/bin/python3 (JSON reference) absent";
+  UdpListener l;
+  ASSERT_TRUE(l.ok());
+  const fs::path out = fs::temp_directory_path() / ("exo_udp_" + std::to_string(::getpid()));
+  constexpr double kRate = 50.0, kDuration = 3.0;
+  const std::string cmd =
+      std::string(EXO_BIN) + " sim " + EXO_CONFIG_DIR +
+      "/scenarios/paper_sim.toml --duration 3 --realtime --udp " + std::to_string(l.port()) +
+      " --udp-signals theta_h,force --udp-rate 50 --no-plots --quiet --out " + out.string();
+  std::atomic<bool> done{false};
+  auto child = std::async(std::launch::async, [&] {
+    Proc p = run(cmd);
+    done = true;
+    return p;
+  });
+  std::vector<Datagram> got;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (true) {
+    std::string d = l.receive();
+    if (!d.empty()) {
+      got.push_back(
+          {d, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+    } else if (done) {
+      break;
+    }
+  }
+  const Proc p = child.get();
+  ASSERT_EQ(p.rc, 0) << p.out;
+  ASSERT_GE(got.size(), 10u);
+
+  // An independent parser: Python's json module, strict (no NaN), flat object, exact keys.
+  const fs::path dump = out / "datagrams.txt";
+  {
+    std::ofstream f(dump);
+    for (const auto& d : got) f << d.text << "\n";
+  }
+  const std::string py =
+      "import json,sys\n"
+      "ts=[]\n"
+      "for line in open(sys.argv[1]):\n"
+      "  o=json.loads(line, parse_constant=lambda c: sys.exit('non-finite '+c))\n"
+      "  assert isinstance(o, dict), line\n"
+      "  assert sorted(o) == ['force','t','theta_h'], line\n"
+      "  assert all(isinstance(v,float) or isinstance(v,int) for v in o.values()), line\n"
+      "  ts.append(o['t'])\n"
+      "assert all(b > a for a, b in zip(ts, ts[1:])), 't not increasing'\n"
+      "print('ok %d %.6f %.6f' % (len(ts), ts[0], ts[-1]))\n";
+  const fs::path script = out / "check.py";
+  std::ofstream(script) << py;
+  const Proc chk = run("/usr/bin/python3 " + script.string() + " " + dump.string());
+  ASSERT_EQ(chk.rc, 0) << chk.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(chk.out, m, std::regex("ok ([0-9]+) ([-0-9.]+) ([-0-9.]+)")))
+      << chk.out;
+  const double n = std::stod(m[1].str()), t_first = std::stod(m[2].str()),
+               t_last = std::stod(m[3].str());
+  // Rate in record time, and in wall-clock time as seen by the receiver.
+  const double rate_t = (n - 1.0) / (t_last - t_first);
+  const double rate_wall = (n - 1.0) / (got.back().wall_s - got.front().wall_s);
+  std::printf("UDP: %zu datagrams over %.2f s sim, rate %.1f Hz (record time), %.1f Hz (wall)\n",
+              got.size(), t_last - t_first, rate_t, rate_wall);
+  EXPECT_NEAR(rate_t, kRate, 0.3 * kRate);
+  EXPECT_NEAR(rate_wall, kRate, 0.3 * kRate);
+  EXPECT_NEAR(n, kRate * kDuration, 0.3 * kRate * kDuration);
+  const std::string js = slurp(out / "summary.json");
+  EXPECT_EQ(json_num(js, "udp_sent"), n) << js;
+  EXPECT_EQ(json_num(js, "allocations_in_loop"), 0.0) << js;
+  fs::remove_all(out);
+}
+
+TEST(UdpLiveView, UnknownSignalIsRefusedWithTheAllowedNames) {
+  const Proc p = run(std::string(EXO_BIN) + " sim " + EXO_CONFIG_DIR +
+                     "/scenarios/paper_sim.toml --duration 1 --udp 9 --udp-signals theta_h,bogus "
+                     "--no-plots --quiet --out " +
+                     (fs::temp_directory_path() / "exo_udp_bad").string());
+  EXPECT_EQ(p.rc, 2) << p.out;
+  EXPECT_NE(p.out.find("unknown signal 'bogus'"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("allowed: tick,theta_h,theta_e"), std::string::npos) << p.out;
+  const Proc r = run(std::string(EXO_BIN) + " sim " + EXO_CONFIG_DIR +
+                     "/scenarios/paper_sim.toml --duration 1 --udp 9 --udp-rate 1000 --no-plots "
+                     "--quiet --out " +
+                     (fs::temp_directory_path() / "exo_udp_bad").string());
+  EXPECT_NE(r.rc, 0) << r.out;
+  fs::remove_all(fs::temp_directory_path() / "exo_udp_bad");
+}

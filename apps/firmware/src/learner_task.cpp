@@ -12,7 +12,8 @@ LearnerTask::LearnerTask(exo::strategy::Learner& learner, TelemetryRing& telemet
 
 bool LearnerTask::pending() const noexcept {
   return learner_.pending() || telemetry_.size() >= TelemetryRing::capacity() / 2 ||
-         (replay_ != nullptr && replay_->pending());
+         (replay_ != nullptr && replay_->pending()) ||
+         (udp_ != nullptr && telemetry_.size() >= udp_batch_);
 }
 
 void LearnerTask::run_once() {
@@ -28,6 +29,7 @@ void LearnerTask::drain() {
   while (telemetry_.try_pop(r)) {
     last_tick_ = r.tick;
     if (csv_ != nullptr) csv_->write(r);
+    if (udp_ != nullptr) udp_->offer(r);
   }
   if (replay_ != nullptr) replay_->drain();
 }

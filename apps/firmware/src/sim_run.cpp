@@ -153,8 +153,15 @@ SimRunResult run_sim(const SimRunOptions& opt) {
     replay = std::make_unique<ReplayLogger>(opt.out / "replay.bin", fc.assist, info.str(),
                                             opt.log_every, *tick_channels, *channels, *replay_ring);
   }
+  std::unique_ptr<UdpStream> udp;
   LearnerTask bg(learner, *telemetry, csv.get(), n_ticks, opt.progress);
   bg.set_replay(replay.get());
+  if (opt.udp.port != 0) {
+    udp = std::make_unique<UdpStream>(opt.udp);
+    const double record_hz = 1e9 / (static_cast<double>(fc.executive.period_ns) *
+                                    static_cast<double>(std::max<std::uint32_t>(1, opt.log_every)));
+    bg.set_udp(udp.get(), static_cast<std::size_t>(std::max(1.0, record_hz / opt.udp.rate_hz)));
+  }
   FirmwareTask fw(hal, tick, *telemetry, opt.log_every);
   fw.set_replay(replay_ring.get());
   fw.set_last_tick(n_ticks - 1);
@@ -171,6 +178,10 @@ SimRunResult run_sim(const SimRunOptions& opt) {
     r.replay_ticks = replay->ticks();
     r.replay_policies = replay->policies();
     r.replay_dropped = fw.replay_dropped() + replay->gaps();
+  }
+  if (udp) {
+    r.udp_sent = udp->sent();
+    r.udp_errors = udp->errors();
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (opt.progress) std::fprintf(stderr, "\n");
@@ -258,6 +269,8 @@ std::string summary_json(const SimRunResult& r) {
     << "  \"replay_ticks\": " << r.replay_ticks << ",\n"
     << "  \"replay_policies\": " << r.replay_policies << ",\n"
     << "  \"replay_dropped\": " << r.replay_dropped << ",\n"
+    << "  \"udp_sent\": " << r.udp_sent << ",\n"
+    << "  \"udp_errors\": " << r.udp_errors << ",\n"
     << "  \"safety_state\": \"" << r.safety_state << "\",\n"
     << "  \"fault_reason\": \"" << r.fault_reason << "\",\n"
     << "  \"ticks\": " << r.exec.ticks << ",\n"

@@ -11,6 +11,7 @@
 #include "exo/firmware/firmware_task.hpp"
 #include "exo/firmware/replay_log.hpp"
 #include "exo/firmware/tick_csv.hpp"
+#include "exo/firmware/udp_stream.hpp"
 #include "exo/strategy/learner.hpp"
 
 namespace exo::firmware {
@@ -28,6 +29,12 @@ class LearnerTask final : public exo::core::BackgroundTask {
   // Recording for `exo replay`: the logger sits between the tick's and the learner's channels
   // (reports forwarded before the learner runs, its policies after) and writes the log.
   void set_replay(ReplayLogger* logger) noexcept { replay_ = logger; }
+  // Live view: drained records are offered to the UDP stream; the ring counts as pending once
+  // it holds `batch` records (about one datagram period), so the view is smooth in real time.
+  void set_udp(UdpStream* udp, std::size_t batch) noexcept {
+    udp_ = udp;
+    udp_batch_ = batch == 0 ? 1 : batch;
+  }
 
  private:
   void progress(std::uint64_t tick);
@@ -38,6 +45,8 @@ class LearnerTask final : public exo::core::BackgroundTask {
   std::uint64_t total_ticks_;
   bool progress_;
   ReplayLogger* replay_ = nullptr;
+  UdpStream* udp_ = nullptr;
+  std::size_t udp_batch_ = 1;
   std::uint64_t last_tick_ = 0;
   std::chrono::steady_clock::time_point last_print_{};
 };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "exo/core/executive.hpp"
+#include "exo/firmware/udp_stream.hpp"
 #include "exo/strategy/learner.hpp"
 
 namespace exo::firmware {
@@ -28,6 +29,7 @@ struct SimRunOptions {
   bool plots = true;
   std::uint32_t log_every = 10;  // telemetry decimation (ticks per logged record)
   bool record = false;           // flight recorder: out/replay.bin for `exo replay`
+  UdpStreamOptions udp;          // live view (udp.port 0: off)
 };
 
 struct SimRunResult {
@@ -49,6 +51,7 @@ struct SimRunResult {
   std::uint64_t telemetry_dropped = 0;
   std::uint64_t reports_dropped = 0;
   std::uint64_t replay_ticks = 0, replay_policies = 0, replay_dropped = 0;  // with opt.record
+  std::uint64_t udp_sent = 0, udp_errors = 0;                               // with opt.udp
   std::string safety_state, fault_reason;
   std::uint64_t fault_tick = 0;
   double wall_s = 0.0, sim_s = 0.0;
