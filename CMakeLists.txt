@@ -33,7 +33,11 @@ target_compile_options(exo_options INTERFACE
   -ffp-contract=off $<$<BOOL:${EXO_WERROR}>:-Werror>
   # GCC 12 at -O3 reports a false -Wrestrict inside libstdc++'s std::string (GCC bug 105329)
   # and a false -Wstringop-overflow on fixed CAN frame arrays (aarch64 -O3 cross build).
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-stringop-overflow>)
+  # It also reports a false -Warray-bounds in std::string's operator+ whenever a path literal
+  # (EXO_SOURCE_DIR, EXO_CONFIG_DIR) fits the small-string buffer, so a clone in a short
+  # directory failed to build (a known GCC 12 false positive). Real out-of-bounds accesses are what the
+  # ASan+UBSan CI step (clang, which keeps its -Warray-bounds) is for.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-stringop-overflow -Wno-array-bounds>)
 if(EXO_SANITIZE)
   target_compile_options(exo_options INTERFACE -fsanitize=${EXO_SANITIZE} -fno-omit-frame-pointer
                                                -fno-sanitize-recover=all)

@@ -1,26 +1,22 @@
 #!/usr/bin/env bash
-# Builds every libFuzzer target (clang, -fsanitize=fuzzer,address,undefined) in build/fuzz and
+# Builds every libFuzzer target (clang, -fsanitize=fuzzer,address,undefined) in build/asan and
 # runs each for a fixed time. Targets are discovered from the build system: every target named
 # fuzz_* (declared with exo_add_fuzzer in tests/fuzz/*.cmake, whoever wrote it).
 #
 # Usage: ci/fuzz.sh [seconds per target, default 30] [target-name-regex, default .]
 #   EXO_FUZZ_JOBS   build parallelism (default 2)
 # Seed corpus: tests/fuzz/corpus/<name without fuzz_>/ (or its longest '_' prefix that exists);
-# new inputs go to build/fuzz/corpus/<name>/, crashes to build/fuzz/artifacts/<name>/.
+# new inputs go to build/asan/corpus/<name>/, crashes to build/asan/artifacts/<name>/.
 # Exit status: non-zero if any target crashed or failed to build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECS="${1:-30}"
 FILTER="${2:-.}"
 JOBS="${EXO_FUZZ_JOBS:-2}"
-B=build/fuzz
-mkdir -p "$B"
-
-cmake -S . -B "$B" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DEXO_BUILD_FUZZ=ON -DEXO_SANITIZE=address,undefined \
-  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link" -DCMAKE_C_FLAGS="-fsanitize=fuzzer-no-link" \
-  -DEXO_BUILD_BENCH=OFF >"$B/configure.log" 2>&1 || { cat "$B/configure.log"; exit 1; }
+# The asan preset (clang, ASan+UBSan, -fsanitize=fuzzer-no-link, EXO_BUILD_FUZZ=ON) is the tree
+# ci/sanitize.sh builds the unit tests in, so in CI the libraries are compiled once for both.
+B=build/asan
+cmake --preset asan >"$B.fuzz-configure.log" 2>&1 || { cat "$B.fuzz-configure.log"; exit 1; }
 
 mapfile -t targets < <(ninja -C "$B" -t targets all | sed -n 's/^\(fuzz_[A-Za-z0-9_]*\): .*/\1/p' |
                        sort -u | grep -E "$FILTER" || true)

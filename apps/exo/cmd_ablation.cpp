@@ -115,8 +115,11 @@ int cmd_ablation(int argc, char** argv) {
   std::fprintf(stderr, "\n");
   md.close();
   csv.close();
-  const std::string cmd = std::string("/usr/bin/python3 '") + EXO_SOURCE_DIR_STR +
-                          "/apps/plots/plot_ablation.py' '" + out + "'";
+  std::string cmd = "/usr/bin/python3 '";  // appended: see sim_outputs.cpp (GCC 12 false positive)
+  cmd += EXO_SOURCE_DIR_STR;
+  cmd += "/apps/plots/plot_ablation.py' '";
+  cmd += out;
+  cmd += "'";
   if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "warning: ablation plot failed\n");
   std::ifstream in(std::filesystem::path(out) / "ablation.md");
   std::printf("%s", std::string(std::istreambuf_iterator<char>(in), {}).c_str());

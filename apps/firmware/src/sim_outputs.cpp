@@ -100,8 +100,14 @@ void write_sim_outputs(const SimRunOptions& opt, const SimRunResult& r) {
       << "| simulated / wall time [s] | " << r.sim_s << " / " << r.wall_s << " | |\n";
   }
   if (opt.plots) {
-    const std::string script = std::string(EXO_SOURCE_DIR) + "/apps/plots/plot_sim.py";
-    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + opt.out.string() + "'";
+    // Appended piece by piece: GCC 12 reports a false -Warray-bounds in operator+(string&&,
+    // const char*) when EXO_SOURCE_DIR is short enough for the small-string buffer (a clone
+    // in /tmp/ci_clone failed the -Werror build that way).
+    std::string cmd = "/usr/bin/python3 '";
+    cmd += EXO_SOURCE_DIR;
+    cmd += "/apps/plots/plot_sim.py' '";
+    cmd += opt.out.string();
+    cmd += "'";
     if (std::system(cmd.c_str()) != 0) {
       std::fprintf(stderr, "warning: plotting failed (%s); CSV and summaries are complete\n",
                    cmd.c_str());

@@ -98,8 +98,9 @@ void SdoClient::send_next_download_segment() noexcept {
   const std::size_t k = remaining > 7 ? 7 : remaining;
   const bool last = pos_ + k == len_;
   std::uint8_t b[8] = {};
+  const auto unused = static_cast<std::uint8_t>(7 - k);  // bytes of the segment without data
   b[0] = static_cast<std::uint8_t>((sdo::kCcsDownloadSegment << 5) | (toggle_ << 4) |
-                                   ((7 - k) << 1) | (last ? 1 : 0));
+                                   (unused << 1) | (last ? 1 : 0));
   for (std::size_t i = 0; i < k; ++i) b[1 + i] = buf_[pos_ + i];
   pos_ += k;
   op_ = Op::kDownSeg;
