@@ -9,10 +9,10 @@ option(EXO_BUILD_SIM "Build the SUNDIALS plant, the sim HAL and `exo sim`" ON)
 option(EXO_BUILD_TESTS "Build the unit/integration/timing tests" ON)
 option(EXO_BUILD_BENCH "Build the Google Benchmark executables" ON)
 option(EXO_WERROR "Treat warnings as errors" OFF)
-# CLI11 (header-only, ~10 s of parse and instantiation per TU), GoogleTest and Eigen dominate the
-# compile time; precompiling them once per target roughly halves a clean build on 2 cores, which
-# is what keeps .ci/run (host + two cross builds) inside its budget. OFF for tools that do not
-# understand GCC's .gch (clang-tidy with a GCC build directory).
+# Precompiled GoogleTest (+ Eigen) for the test executables: measured 5.0 s against 6.7 s for a
+# small test TU. Not used for the libraries and apps: a GCC 12 PCH of CLI11 made a small exo TU
+# take 38 s instead of 6.5 s, and one of Eigen made small library TUs slower (2.4 s vs 1.9 s).
+# OFF for tools that do not understand GCC's .gch (clang-tidy with a GCC build directory).
 option(EXO_PCH "Precompile the heavy third-party headers once per target" ON)
 set(EXO_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread | empty")
 

@@ -5,7 +5,6 @@ if(NOT EXO_BUILD_SIM)
   list(FILTER EXO_FW_SOURCES EXCLUDE REGEX "(sim_[a-z_]*|fault_campaign|fault_report)\\.cpp$")
 endif()
 add_library(exo_firmware STATIC ${EXO_FW_SOURCES})
-exo_pch(exo_firmware <Eigen/Dense>)
 target_include_directories(exo_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/firmware/include)
 target_link_libraries(exo_firmware PUBLIC exo_modules exo_hal exo_core exo_options
                                    PRIVATE tomlplusplus::tomlplusplus)

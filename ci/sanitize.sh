@@ -16,7 +16,11 @@ integ=(exo_strategy_integration_tests)
 # executables start none (control, gait, primitives, learning). They run under ASan+UBSan.
 SKIP_TSAN=(exo_control_tests exo_gait_tests exo_primitives_tests exo_learning_tests)
 # Timing tests measure wall-clock jitter: meaningless 2-20x slower under a sanitizer.
-filter_out='-*Timing*:*Jitter*:*WallClock*:*RealTime*'
+# The two end-to-end training tests (TrainPipeline.*, Autoencoder.LearnsA2dManifold*) take 70 s of
+# the learning suite's 128 s under ASan; the same code (MLP forward/backward, Adam, GPR fit,
+# the model file) runs under ASan in the shorter tests (finite-difference gradients, determinism,
+# sklearn agreement, model round trip), so CI leaves them to the dev build.
+filter_out='-*Timing*:*Jitter*:*WallClock*:*RealTime*:TrainPipeline.*:Autoencoder.LearnsA2dManifold*'
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
