@@ -21,6 +21,11 @@ SKIP_TSAN=(exo_control_tests exo_gait_tests exo_primitives_tests exo_learning_te
 # the model file) runs under ASan in the shorter tests (finite-difference gradients, determinism,
 # sklearn agreement, model round trip), so CI leaves them to the dev build.
 filter_out='-*Timing*:*Jitter*:*WallClock*:*RealTime*:TrainPipeline.*:Autoencoder.LearnsA2dManifold*'
+# Per preset:executable, run only these tests. Under TSan the three full paper scenarios take
+# minutes (each is a whole learning run); the RT/learner exchange they share with the plant is
+# what StrategyRtPath.* exercises (executive + RT tick + learner thread + SPSC channels, 100 000+
+# ticks with cycle boundaries and policy switches), so TSan runs those.
+declare -A ONLY=( [tsan:exo_strategy_integration_tests]="StrategyRtPath.*" )
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
@@ -48,7 +53,9 @@ run_preset() {
     exe=$(find "$dir/tests" -type f -name "$t" -perm -u+x | head -1)
     if [[ -z "$exe" ]]; then summary+=("$preset $t: NOT FOUND"); fail=1; continue; fi
     local log="$dir/$t.log" t1=$(date +%s)
-    if EXO_CONFIG_DIR="$PWD/config" "$exe" --gtest_filter="$filter_out" >"$log" 2>&1; then
+    local filter="$filter_out"
+    [[ -n "${ONLY[$preset:$t]:-}" ]] && filter="${ONLY[$preset:$t]}$filter_out"
+    if EXO_CONFIG_DIR="$PWD/config" "$exe" --gtest_filter="$filter" >"$log" 2>&1; then
       local n; n=$(grep -oE '\[  PASSED  \] [0-9]+' "$log" | grep -oE '[0-9]+' || echo 0)
       summary+=("$preset $t: ok ($n tests, $(( $(date +%s) - t1 )) s)")
     else

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -60,7 +61,8 @@ int cmd_ablation(int argc, char** argv) {
      << ",\n  \"variants\": [\n";
   std::ofstream md(std::filesystem::path(out) / "ablation.md");
   md << "| variant | converged | cycles to converge | RMS θh−θe [deg] | RMS F_int [N] | "
-        "max abs F_int [N] | rollouts refused by screening | rollouts over force bound |\n"
+        "max abs F_int [N] | rollouts refused by screening / run | rollouts over force bound / "
+        "run |\n"
         "|---|---|---|---|---|---|---|---|\n";
   std::ofstream csv(std::filesystem::path(out) / "ablation.csv");
   csv << "variant,seed,converged,cycles_to_converge,rms_tracking_deg,rms_force_n,max_force_n,"
@@ -82,13 +84,15 @@ int cmd_ablation(int argc, char** argv) {
       std::fprintf(stderr, "\r%-24s seed %3llu/%llu", v.name, static_cast<unsigned long long>(s),
                    static_cast<unsigned long long>(seeds));
       const auto r = exo::firmware::run_sim(opt);
+      // Tracking and force are measured over the ASSIST cycles after convergence, so they
+      // exist only for converged runs (a non-converged run would enter as a 0 and flatter it).
       if (r.converged) {
         ++conv;
         cyc.push_back(static_cast<double>(r.cycles_to_converge));
+        rms.push_back(r.rms_tracking_deg);
+        frc.push_back(r.rms_force_n);
+        mx.push_back(r.max_abs_force_after_convergence_n);
       }
-      rms.push_back(r.rms_tracking_deg);
-      frc.push_back(r.rms_force_n);
-      mx.push_back(r.max_abs_force_after_convergence_n);
       rej.push_back(r.learner.rollouts_rejected);
       uns.push_back(r.learner.rollouts_unsafe_run);
       csv << v.name << ',' << s << ',' << r.converged << ',' << r.cycles_to_converge << ','
@@ -99,9 +103,17 @@ int cmd_ablation(int argc, char** argv) {
     const Stat c = stat(cyc), t = stat(rms), f = stat(frc), m = stat(mx), j = stat(rej),
                u = stat(uns);
     md.precision(3);
-    md << "| " << v.name << " | " << conv << "/" << seeds << " | " << c.mean << " ± " << c.sd
-       << " | " << t.mean << " ± " << t.sd << " | " << f.mean << " ± " << f.sd << " | " << m.mean
-       << " ± " << m.sd << " | " << j.mean << " | " << u.mean << " |\n";
+    const auto pm = [&](const Stat& x) {
+      std::ostringstream o;
+      if (conv == 0) {
+        o << "—";
+      } else {
+        o << x.mean << " ± " << x.sd;
+      }
+      return o.str();
+    };
+    md << "| " << v.name << " | " << conv << "/" << seeds << " | " << pm(c) << " | " << pm(t)
+       << " | " << pm(f) << " | " << pm(m) << " | " << j.mean << " | " << u.mean << " |\n";
     js << (first ? "" : ",\n") << "    {\"name\": \"" << v.name << "\", \"space\": \"" << v.space
        << "\", \"law\": \"" << v.law << "\", \"converged\": " << conv
        << ", \"cycles_to_converge_mean\": " << c.mean << ", \"cycles_to_converge_sd\": " << c.sd
@@ -113,6 +125,9 @@ int cmd_ablation(int argc, char** argv) {
   }
   js << "\n  ]\n}\n";
   std::fprintf(stderr, "\n");
+  md << "\nMean ± sd over the converged seeds (tracking and force over the ASSIST cycles after "
+        "convergence; — when no seed converged). Scenario "
+     << scenario << ", " << seeds << " seeds.\n";
   md.close();
   csv.close();
   std::string cmd = "/usr/bin/python3 '";  // appended: see sim_outputs.cpp (GCC 12 false positive)
