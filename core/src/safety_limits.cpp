@@ -130,6 +130,16 @@ constexpr Num kJointCons{
     "design default (sim: exactly 0 without faults; tune for the drive's "
     "velocity filter)"};
 
+constexpr Num kGrantMargin{
+    "grant_range_margin_rad",
+    "rad",
+    0.0,
+    0.5,
+    0.0349,
+    "torque is granted (IDLE -> ZERO_FORCE) only with every joint this far inside the range",
+    "design default (2 deg): a passive exo resting at the limit must not trip on the first "
+    "powered tick"};
+
 EstopSource parse_estop(const std::string& s) {
   if (s == "frame") return EstopSource::kFrame;
   if (s == "hal") return EstopSource::kHal;
@@ -171,6 +181,10 @@ void SafetyLimits::validate() const {
   if (!finite(cuff_residual_max_n) || cuff_residual_max_n < 0.0) {
     bad("cuff_residual_max_n", "must be finite and >= 0 (0 = off)");
   }
+  if (!finite(grant_range_margin_rad) || grant_range_margin_rad < 0.0 ||
+      !(2.0 * grant_range_margin_rad < joint_max_rad - joint_min_rad)) {
+    bad("grant_range_margin_rad", "must be finite, >= 0 and leave a non-empty grant range");
+  }
 }
 
 SafetyLimits load_safety(exo::cfg::Section& s) {
@@ -192,9 +206,13 @@ SafetyLimits load_safety(exo::cfg::Section& s) {
   l.cuff_damping_n_s_rad = s.get(kCuffB);
   l.cuff_residual_max_n = s.get(kCuffTol);
   l.joint_consistency_max_rad = s.get(kJointCons);
+  l.grant_range_margin_rad = s.get(kGrantMargin);
   // Cross-field checks that the per-key ranges cannot express.
   if (!(l.joint_min_rad < l.joint_max_rad)) {
     s.fail("joint_max_rad", "must be greater than joint_min_rad");
+  }
+  if (!(2.0 * l.grant_range_margin_rad < l.joint_max_rad - l.joint_min_rad)) {
+    s.fail("grant_range_margin_rad", "leaves no joint range in which torque may be granted");
   }
   if (l.measured_torque_max_nm < l.torque_max_nm) {
     s.fail("measured_torque_max_nm",

@@ -89,9 +89,10 @@ bool SafetySupervisor::request(SafetyState target) noexcept {
     default:
       return false;  // INIT/FAULT/SAFE_STOP are never requested
   }
-  // Guard: torque may only be switched on from IDLE when the last tick was clean.
+  // Guard: torque may only be switched on from IDLE when the last tick was clean and every joint
+  // is inside the grant range (a passive excursion is not a fault, but no reason to power up).
   if (state_ == SafetyState::kIdle && ev == SafetyEvent::kRequestZeroForce &&
-      (!inputs_sane() || pending_trip_ != FaultReason::kNone)) {
+      (!inputs_sane() || !grant_ok_ || pending_trip_ != FaultReason::kNone)) {
     return false;
   }
   return apply(ev);
@@ -108,6 +109,11 @@ bool SafetySupervisor::trip(FaultReason r) noexcept {
   if (!transition(state_, SafetyEvent::kFault)) return false;
   if (pending_trip_ == FaultReason::kNone) pending_trip_ = r;
   return true;
+}
+
+bool SafetySupervisor::drive_off() const noexcept {
+  return state_ == SafetyState::kInit || state_ == SafetyState::kSafeStop ||
+         (state_ == SafetyState::kIdle && ramp_left_ == 0);
 }
 
 bool SafetySupervisor::too_old(std::int64_t frame_ns, std::int64_t sample_ns) const noexcept {
@@ -160,6 +166,27 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
     // plus the one period of nominal latency is stale, with the same budget as repeated samples.
     stale_trip = stale_trip || too_old(f->t_ns, js.t_ns) || too_old(f->t_ns, cs.t_ns);
   }
+  // Joint range: with the drive off the exo is a passive link the wearer moves (on a soft cuff
+  // it overshoots at heel strike), so an excursion is recorded, not latched. INIT still waits for
+  // an in-range reading before IDLE: out of range at power-up is more likely a bad calibration.
+  bool range_out = false;
+  bool grant_ok = true;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double a = f->joints[j].angle_rad;
+    range_out = range_out || (finite(a) && !within_joint_range(lim_, a));
+    grant_ok = grant_ok && within_grant_range(lim_, a);
+  }
+  grant_ok_ = grant_ok;
+  const bool passive = drive_off();
+  const bool range_trips = range_out && (!passive || state_ == SafetyState::kInit);
+  if (range_out && passive) {
+    if (!passive_out_) ++passive_excursions_;
+    passive_out_ = true;
+    passive_excursion_tick_ = in.tick;
+  } else {
+    passive_out_ = false;
+  }
+
   const std::uint32_t bits_all = f->status | in.hal_status;
   const bool overrun_trip =
       ((bits_all & status::kOverrun) != 0 && overruns_.record(in.tick)) || in.overrun_limit_tripped;
@@ -199,7 +226,7 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
   if (stale_trip) return FaultReason::kStaleSensor;
   for (std::size_t j = 0; j < n; ++j) {
     const JointState& js = f->joints[j];
-    if (!within_joint_range(lim_, js.angle_rad)) return FaultReason::kJointRange;
+    if (range_trips && !within_joint_range(lim_, js.angle_rad)) return FaultReason::kJointRange;
     if (!within_velocity(lim_, js.velocity_rad_s)) return FaultReason::kVelocity;
     if (std::fabs(js.torque_nm) > lim_.measured_torque_max_nm) return FaultReason::kTorque;
     if (!within_force(lim_, f->cuffs[j].force_n)) return FaultReason::kInteractionForce;

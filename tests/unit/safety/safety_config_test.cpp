@@ -45,6 +45,7 @@ TEST(SafetyConfig, ShippedFileLoadsAndStatesTheDefaults) {
   EXPECT_EQ(l.learner_heartbeat_timeout_ticks, d.learner_heartbeat_timeout_ticks);
   EXPECT_EQ(l.estop_source, d.estop_source);
   EXPECT_DOUBLE_EQ(l.ramp_time_s, d.ramp_time_s);
+  EXPECT_DOUBLE_EQ(l.grant_range_margin_rad, d.grant_range_margin_rad);
   EXPECT_NO_THROW(l.validate());
   // Defaults in the loader (empty table) agree with the struct's.
   auto doc = exo::cfg::Document::parse("[safety]\n", "empty.toml");
@@ -63,7 +64,8 @@ TEST(SafetyConfig, ShippedFileHasEveryKey) {
   for (const char* k : {"joint_min_rad", "joint_max_rad", "velocity_max_rad_s", "torque_max_nm",
                         "measured_torque_max_nm", "torque_rate_max_nm_s", "interaction_force_max_n",
                         "stale_ticks_max", "overrun_window_ticks", "overruns_max_per_window",
-                        "learner_heartbeat_timeout_ticks", "estop_source", "ramp_time_s"}) {
+                        "learner_heartbeat_timeout_ticks", "estop_source", "ramp_time_s",
+                        "grant_range_margin_rad"}) {
     EXPECT_NE(text.find(std::string("\n") + k + " = "), std::string::npos) << k;
   }
 }

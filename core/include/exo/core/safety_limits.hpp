@@ -46,6 +46,9 @@ struct SafetyLimits {
   // beyond this trips kImplausibleSensor (a stuck or jumping angle while the drive reports
   // motion). 0 disables: off by default (synthetic test frames jump), on in config/safety.toml.
   double joint_consistency_max_rad = 0.0;
+  // Torque is only granted (IDLE -> ZERO_FORCE) while every joint is at least this far inside
+  // [joint_min_rad, joint_max_rad]: a passive exo resting at the limit would trip it at once.
+  double grant_range_margin_rad = 0.0349;  // 2°
 
   // Throws std::invalid_argument naming the field; called by SafetySupervisor's constructor.
   void validate() const;
@@ -74,6 +77,11 @@ inline bool within_joint_range(const SafetyLimits& l, double angle_rad,
   const double shrink = 0.5 * (l.joint_max_rad - l.joint_min_rad) * (1.0 - margin);
   return finite(angle_rad) && angle_rad >= l.joint_min_rad + shrink &&
          angle_rad <= l.joint_max_rad - shrink;
+}
+// Inside the range shrunk by `margin_rad` at each end (the torque-grant check).
+inline bool within_grant_range(const SafetyLimits& l, double angle_rad) noexcept {
+  return finite(angle_rad) && angle_rad >= l.joint_min_rad + l.grant_range_margin_rad &&
+         angle_rad <= l.joint_max_rad - l.grant_range_margin_rad;
 }
 inline bool within_velocity(const SafetyLimits& l, double v_rad_s, double margin = 1.0) noexcept {
   return finite(v_rad_s) && std::fabs(v_rad_s) <= l.velocity_max_rad_s * margin;

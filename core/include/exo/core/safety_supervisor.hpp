@@ -77,6 +77,15 @@ class SafetySupervisor {
   bool learner_stalled() const noexcept { return learner_stalled_; }
   std::uint64_t learner_stalled_tick() const noexcept { return learner_stalled_tick_; }
 
+  // Joint-range excursions while the drive is off (INIT, IDLE after its ramp, SAFE_STOP): the
+  // wearer moving a passive link, not a controller fault. Recorded, never latched; torque is
+  // only granted again once the joint is back inside the grant range (grant_range_margin_rad).
+  std::uint64_t passive_range_excursions() const noexcept { return passive_excursions_; }
+  std::uint64_t last_passive_excursion_tick() const noexcept { return passive_excursion_tick_; }
+  bool passive_range_excursion() const noexcept { return passive_out_; }
+  // Every active joint of the last processed frame inside the grant range.
+  bool grant_range_ok() const noexcept { return grant_ok_; }
+
   // True when the last processed inputs violated nothing (first violated reason otherwise).
   bool inputs_sane() const noexcept { return last_input_issue_ == FaultReason::kNone; }
   FaultReason last_input_issue() const noexcept { return last_input_issue_; }
@@ -88,6 +97,8 @@ class SafetySupervisor {
 
  private:
   FaultReason check_inputs(const SafetyInputs& in) noexcept;
+  // No torque can reach the joint this tick: INIT, SAFE_STOP, IDLE once its ramp has ended.
+  bool drive_off() const noexcept;
   // Sample older than (stale_ticks_max + 1) periods at the frame's time (both stamps non-zero).
   bool too_old(std::int64_t frame_ns, std::int64_t sample_ns) const noexcept;
   FaultReason check_command(const CommandFrame& cmd) const noexcept;
@@ -127,6 +138,12 @@ class SafetySupervisor {
   std::array<std::int64_t, kMaxJoints> joint_prev_t_ns_{};
 
   OverrunWindow overruns_;
+
+  // Passive joint-range excursions (drive off): episodes, last tick, currently outside.
+  std::uint64_t passive_excursions_ = 0;
+  std::uint64_t passive_excursion_tick_ = 0;
+  bool passive_out_ = false;
+  bool grant_ok_ = false;
 
   std::uint64_t hb_last_ = 0;
   std::uint64_t hb_since_tick_ = 0;  // tick of the last beat, or of entry into ZERO_FORCE
