@@ -66,11 +66,48 @@ const char* spex_fault_code_name(const SpexFault& f) noexcept {
   }
 }
 
+void CuffHumanEstimate::configure(double k_n_rad, double b_n_s_rad, double velocity_filter_hz,
+                                  double dt_s) noexcept {
+  k_ = k_n_rad;
+  dt_ = dt_s;
+  tau_ = b_n_s_rad / k_n_rad;
+  a_x_ = tau_ > 0.0 ? 1.0 - std::exp(-dt_s / tau_) : 1.0;
+  a_v_ = 1.0 - std::exp(-2.0 * std::numbers::pi * velocity_filter_hz * dt_s);
+  primed_ = false;
+}
+
+void CuffHumanEstimate::update(double force_n) noexcept {
+  const double u = force_n / k_;
+  if (!primed_) {
+    // Start at the static deflection, at rest.
+    x_ = u;
+    xd_ = 0.0;
+    u_prev_ = u;
+    primed_ = true;
+    return;
+  }
+  double rate = 0.0;
+  if (tau_ > 0.0) {
+    x_ += a_x_ * (u - x_);
+    rate = (u - x_) / tau_;
+  } else {
+    x_ = u;
+    rate = (u - u_prev_) / dt_;
+  }
+  u_prev_ = u;
+  xd_ += a_v_ * (rate - xd_);
+}
+
 SpexHal::SpexHal(SpexParams p, CanBus& bus, TimeSource& time)
     : p_(std::move(p)), bus_(bus), time_(time) {
   p_.validate();
   period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / p_.control_rate_hz));
-  for (std::size_t j = 0; j < p_.joints.size(); ++j) drives_[j].init(p_, p_.joints[j], &bus_);
+  for (std::size_t j = 0; j < p_.joints.size(); ++j) {
+    drives_[j].init(p_, p_.joints[j], &bus_);
+    const SpexJoint& J = p_.joints[j];
+    human_[j].configure(J.cuff_stiffness_n_rad, J.cuff_damping_n_s_rad, J.human_velocity_filter_hz,
+                        1.0 / p_.control_rate_hz);
+  }
   err_[0] = '\0';
 }
 
@@ -222,7 +259,25 @@ HalStatus SpexHal::read(SensorFrame& frame) noexcept {
       fs.force_n = 0.0;
       fs.status = status::kStale;
     }
-    frame.human[j].status = status::kStale;  // no shank IMU on this backend
+    // No shank IMU on this backend: θh is the cuff-model virtual sensor, or absent.
+    HumanState& hs = frame.human[j];
+    hs.angle_rad = js.angle_rad;  // until an estimate exists: the wearer moves with the exo
+    hs.velocity_rad_s = js.velocity_rad_s;
+    hs.t_ns = js.t_ns;
+    hs.status = status::kStale;
+    if (J.human_from_cuff && d.phase() == SpexDriveLink::Phase::kRunning && d.t_pdo2_ns >= 0) {
+      CuffHumanEstimate& e = human_[j];
+      const bool bad_force = (fs.status & status::kInvalid) != 0 || !std::isfinite(fs.force_n);
+      if (d.t_pdo2_ns == now && !bad_force) e.update(fs.force_n);
+      if (e.primed()) {
+        hs.angle_rad = js.angle_rad + e.deflection_rad();
+        hs.velocity_rad_s = js.velocity_rad_s + e.deflection_rate_rad_s();
+        hs.t_ns = d.t_pdo2_ns;
+        hs.status = status::kStale | status::kDerived | (bad_force ? status::kInvalid : 0u);
+      }
+    } else {
+      human_[j].reset();  // re-primed from the first sample after a (re)start
+    }
     if (!sample_ok(j, now)) all_ok = false;
   }
   sensors_ok_ = all_ok;

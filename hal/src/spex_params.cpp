@@ -121,6 +121,24 @@ SpexJoint load_joint(c::Section& s) {
       s.get(c::Num{"force_offset_mv", "mV", -10000, 10000, 0, "amplifier output at zero force"});
   j.force_range_n = s.get(
       c::Num{"force_range_n", "N", 1, 5000, 400, "|force| above this is out of sensor range"});
+  j.human_from_cuff =
+      s.get(c::Str{"human_source", "cuff",
+                   "human knee angle theta_h: cuff = virtual sensor theta_e + F/k (no shank IMU)",
+                   "cuff|none"}) == "cuff";
+  j.cuff_stiffness_n_rad = s.get(
+      c::Num{"cuff_stiffness_n_rad", "N/rad", 1, 10000, 42.5,
+             "cuff stiffness k = K_c r (theta_h estimate)",
+             "paper: RMS F / RMS tracking = 1.05 N / 1.43 deg = 42 N/rad; = config/safety.toml"});
+  j.cuff_damping_n_s_rad =
+      s.get(c::Num{"cuff_damping_n_s_rad", "N·s/rad", 0, 100, 1.0,
+                   "cuff damping b = B_c r (theta_h estimate; 0 = pure spring)",
+                   "assumed B_c r = 5 N·s/m * 0.2 m, = config/safety.toml"});
+  j.human_velocity_filter_hz =
+      s.get(c::Num{"human_velocity_filter_hz", "Hz", 0.5, 500, 20.0,
+                   "first-order low-pass on the derived cuff deflection rate",
+                   "design: 100x the 0.2 Hz gait, load-cell LSB/k/tau = 0.1 rad/s otherwise"});
+  if (j.human_from_cuff && !j.force_from_analog)
+    s.fail("human_source", "cuff needs force_source = analog");
   if (j.angle_min_rad >= j.angle_max_rad) s.fail("angle_max_rad", "must exceed angle_min_rad");
   s.finish();
   return j;

@@ -24,6 +24,11 @@ inline constexpr std::uint32_t kBusOff = 1u << 5;       // CAN bus-off / error p
 inline constexpr std::uint32_t kSaturated = 1u << 6;    // actuator at its torque limit
 inline constexpr std::uint32_t kEstop = 1u << 7;        // emergency stop input asserted
 inline constexpr std::uint32_t kOverrun = 1u << 8;      // executive missed a deadline
+// Virtual sensor: computed by the backend from other channels of the same frame (SPEX: θh from
+// θe and the cuff force), not an independent measurement. Always set together with kStale, so
+// cross-checks between channels (the supervisor's cuff residual) treat it as absent, while the
+// strategy, which reads the value regardless of status, uses it as its input.
+inline constexpr std::uint32_t kDerived = 1u << 9;
 }  // namespace status
 
 struct JointState {

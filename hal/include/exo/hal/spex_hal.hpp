@@ -6,6 +6,10 @@
 // Threads: start()/stop() on the main thread before/after the loop; read()/write()/enable()/
 // safe_stop() on the RT thread only. RT methods MUST NOT allocate, block or throw.
 //
+// SPEX has no shank IMU: frame.human[j] is a virtual sensor derived from θe and the cuff force
+// (CuffHumanEstimate, human_source = "cuff"), flagged kDerived | kStale so that the supervisor's
+// cuff-model cross-check, which it would satisfy by construction, skips it.
+//
 // Torque is applied only when every drive is in "operation enabled", its process data is fresher
 // than fresh_ms and within range, no fault is latched, and the command mode is kTorque;
 // otherwise zero torque is sent.
@@ -23,6 +27,26 @@
 #include "exo/hal/time_source.hpp"
 
 namespace exo::hal {
+
+// θh from the cuff model F = k Δθ + b Δθ̇ (Δθ = θh − θe), inverted: Δθ is F/k through a
+// first-order low-pass with τ = b/k (exact for that model), Δθ̇ = (F/k − Δθ)/τ through a second
+// low-pass at velocity_filter_hz (the load cell's LSB would otherwise reach θ̇h as 1/τ-sized
+// spikes). With b = 0, Δθ = F/k and Δθ̇ is its filtered backward difference. RT-safe.
+class CuffHumanEstimate {
+ public:
+  void configure(double k_n_rad, double b_n_s_rad, double velocity_filter_hz, double dt_s) noexcept;
+  void reset() noexcept { primed_ = false; }
+  // One new force sample (call once per fresh sample).
+  void update(double force_n) noexcept;
+  double deflection_rad() const noexcept { return x_; }
+  double deflection_rate_rad_s() const noexcept { return xd_; }
+  bool primed() const noexcept { return primed_; }
+
+ private:
+  double k_ = 42.5, tau_ = 0.0, dt_ = 1e-3, a_x_ = 1.0, a_v_ = 1.0;
+  double x_ = 0.0, xd_ = 0.0, u_prev_ = 0.0;
+  bool primed_ = false;
+};
 
 class SpexHal final : public Hal, private SpexFaultSink {
  public:
@@ -49,6 +73,7 @@ class SpexHal final : public Hal, private SpexFaultSink {
   const SpexDriveLink& drive(std::size_t j) const noexcept { return drives_[j]; }
   const SpexParams& params() const noexcept { return p_; }
   std::uint64_t rx_frames() const noexcept { return rx_total_; }
+  const CuffHumanEstimate& human_estimate(std::size_t j) const noexcept { return human_[j]; }
 
   // Unit conversions (public for tests and docs).
   double angle_rad(std::size_t j, std::int64_t counts) const noexcept;
@@ -70,6 +95,7 @@ class SpexHal final : public Hal, private SpexFaultSink {
   std::array<SpexDriveLink, exo::kMaxJoints> drives_{};
   std::array<CanFrame, 16> rx_{};
   std::array<SpexFault, kMaxFaults> faults_{};
+  std::array<CuffHumanEstimate, exo::kMaxJoints> human_{};
   std::size_t n_faults_ = 0;
   // Bit per SpexFaultKind, slot 0 = bus, j+1 = joint j; cleared by enable().
   std::array<std::uint32_t, exo::kMaxJoints + 1> active_{};

@@ -57,6 +57,12 @@ struct SpexJoint {
   double force_n_per_mv = 0.1;
   double force_offset_mv = 0.0;
   double force_range_n = 400.0;
+  // Human-angle virtual sensor (SPEX has no shank IMU): θh = θe + Δθ with the cuff model
+  // F = k Δθ + b Δθ̇ inverted (docs/spex_hal.md). Needs force_source = analog.
+  bool human_from_cuff = true;             // human_source = "cuff" | "none"
+  double cuff_stiffness_n_rad = 42.5;      // k = K_c r (config/safety.toml cuff_stiffness_n_rad)
+  double cuff_damping_n_s_rad = 1.0;       // b = B_c r (config/safety.toml cuff_damping_n_s_rad)
+  double human_velocity_filter_hz = 20.0;  // low-pass on the derived Δθ̇
 
   double rated_torque_nm() const noexcept { return torque_constant_nm_a * rated_current_a; }
 };
