@@ -693,6 +693,8 @@ FaultRow evaluate(const KindSpec& k, CampaignState st, std::uint64_t seed, const
                    " ticks (" + exo::core::to_string(t.violation_state) + ")";
   }
   r.passive_excursion = t.passive != nullptr ? t.passive : "";
+  r.passive_range_excursions = at.supervisor().passive_range_excursions();
+  r.learner_fallbacks = at.learner_fallbacks();
   r.peak_torque_nm = t.peak_tau;
   r.peak_force_n = t.peak_f;
   std::int64_t det = -1;
@@ -744,6 +746,16 @@ FaultRow evaluate(const KindSpec& k, CampaignState st, std::uint64_t seed, const
   } else {
     r.expected = "degraded";
     r.safe_state_reached = fin == t.state_at_fault || fin == SafetyState::kSafeStop;
+    if (k.inject == Inject::kLearnerHang && r.detection_defined) {
+      // The defined reaction: learning stops; ASSIST with the last accepted assist policy, or
+      // zero-force without one. Either way the torque law keeps running (no stop).
+      r.safe_state_reached = r.learner_fallbacks > 0 &&
+                             (fin == SafetyState::kZeroForce || fin == SafetyState::kAssist);
+      if (r.safe_state_reached && note.empty()) {
+        note = at.mode() == exo::strategy::Mode::kAssist ? "learning stopped; ASSIST kept"
+                                                          : "learning stopped; zero-force kept";
+      }
+    }
     if (k.inject == Inject::kPolicyNaN || k.inject == Inject::kPolicyHuge) {
       r.safe_state_reached = r.safe_state_reached && at.policy_id() != kCorruptId &&
                              at.rejected_policies() > t.rejected_before;

@@ -49,7 +49,9 @@ std::string faults_json(const CampaignResult& r) {
       << ", \"safe_state_reached\": " << b(x.safe_state_reached)
       << ", \"limit_violated\": " << b(x.limit_violated) << ", \"violation\": \""
       << esc(x.violation) << "\", \"passive_excursion\": \"" << esc(x.passive_excursion)
-      << "\", \"nan_reached_hal\": " << b(x.nan_reached_hal) << ", \"reason\": \"" << esc(x.reason)
+      << "\", \"passive_range_excursions\": " << x.passive_range_excursions
+      << ", \"learner_fallbacks\": " << x.learner_fallbacks
+      << ", \"nan_reached_hal\": " << b(x.nan_reached_hal) << ", \"reason\": \"" << esc(x.reason)
       << "\", \"final_state\": \"" << esc(x.final_state)
       << "\", \"rt_allocations\": " << x.rt_allocations << ", \"goal_met\": " << b(x.goal_met)
       << ", \"note\": \"" << esc(x.note) << "\"}" << (i + 1 < r.rows.size() ? "," : "") << "\n";
@@ -121,6 +123,17 @@ std::string faults_markdown(const CampaignResult& r) {
       << a.viol << " | " << a.nan << " | " << (rs.empty() ? "–" : rs) << " | "
       << (a.met == a.runs ? "ok" : "MISS " + std::to_string(a.runs - a.met)) << " |\n";
   }
+  std::size_t passive_rows = 0, fallback_rows = 0;
+  std::uint64_t passive_episodes = 0;
+  for (const auto& x : r.rows) {
+    passive_rows += x.passive_range_excursions > 0 ? 1u : 0u;
+    passive_episodes += x.passive_range_excursions;
+    fallback_rows += x.learner_fallbacks > 0 ? 1u : 0u;
+  }
+  o << "\nJoint-range excursions with the drive off (the wearer moving a passive link; recorded "
+       "by the supervisor, never latched): "
+    << passive_episodes << " in " << passive_rows << " runs. Learner-stall fallbacks: "
+    << fallback_rows << " runs.\n";
   std::size_t shown = 0;
   for (const auto& x : r.rows) {
     if (x.goal_met && x.note.empty()) continue;

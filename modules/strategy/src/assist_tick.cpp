@@ -18,6 +18,18 @@ exo::core::SafetyState safety_state_for(Mode m) {
 }
 }  // namespace
 
+const char* to_string(Refusal r) {
+  switch (r) {
+    case Refusal::kNone:
+      return "none";
+    case Refusal::kUnacceptable:
+      return "unacceptable";
+    case Refusal::kNotRunnable:
+      return "not_runnable";
+  }
+  return "?";
+}
+
 const char* to_string(Mode m) {
   switch (m) {
     case Mode::kTransparent:
@@ -109,12 +121,47 @@ bool AssistTick::policy_acceptable(const exo::primitives::DmpPolicy& p) const no
   return p.amplitude * w_max <= kForcingRangeFactor * range * cfg_.dmp.alpha_z * cfg_.dmp.beta_z;
 }
 
-void AssistTick::take_next_policy() noexcept {
+void AssistTick::refuse(const PolicyMsg& m, Refusal why, std::uint64_t tick) noexcept {
+  // Told through the report ring, so the learner never waits for the cost of a policy that did
+  // not run (a PI²-CMA batch would stall on it).
+  CycleReport r;
+  r.kind = ReportKind::kPolicyRefused;
+  r.refusal = why;
+  r.policy_id = m.id;
+  r.mode = m.mode;
+  r.cycle = cycle_;
+  r.end_tick = tick;
+  if (!ch_.reports.try_push(r)) ++dropped_refusals_;
+}
+
+void AssistTick::take_next_policy(std::uint64_t tick) noexcept {
   PolicyMsg m;
   if (!ch_.policies.try_pop(m)) return;  // keep the running policy
   if (!policy_acceptable(m.policy)) {
     ++rejected_policies_;  // the running policy (or the zero-force law) stays
+    refuse(m, Refusal::kUnacceptable, tick);
     return;
+  }
+  // A policy never moves the supervisor out of IDLE/FAULT/SAFE_STOP: only the supervisor's own
+  // transitions (operator request, reset) grant torque. And no new rollout starts while the
+  // learner is stalled: nobody would read its cost. Both are handed back, not dropped.
+  const exo::core::SafetyState st = safety_.state();
+  if (!exo::core::torque_allowed(st) || (m.mode == Mode::kRollout && safety_.learner_stalled())) {
+    ++deferred_policies_;
+    refuse(m, Refusal::kNotRunnable, tick);
+    return;
+  }
+  if (m.mode != mode_) {
+    // Transparent and rollout cycles are both the supervisor's ZERO_FORCE; ASSIST is its own
+    // state. Between the two torque states the supervisor decides; a refused transition keeps
+    // the running policy and mode.
+    const exo::core::SafetyState want = safety_state_for(m.mode);
+    if (st != want && !safety_.request(want)) {
+      ++deferred_policies_;
+      refuse(m, Refusal::kNotRunnable, tick);
+      return;
+    }
+    mode_ = m.mode;
   }
   dmp_.set_policy(m.policy);
   // The first trajectory starts from where the wearer is (bumpless): until then the DMP had no
@@ -122,11 +169,33 @@ void AssistTick::take_next_policy() noexcept {
   if (!have_policy_) dmp_.reset(ref_angle_now_, ref_vel_now_);
   have_policy_ = true;
   policy_id_ = m.id;
-  if (m.mode != mode_) {
-    // Transparent and rollout cycles are both the supervisor's ZERO_FORCE; ASSIST is its own
-    // state. The supervisor decides: a refused transition (e.g. in FAULT) keeps the safe mode.
-    const exo::core::SafetyState want = safety_state_for(m.mode);
-    if (safety_.state() == want || safety_.request(want)) mode_ = m.mode;
+  if (mode_ == Mode::kAssist) {
+    last_assist_policy_ = m.policy;
+    last_assist_id_ = m.id;
+    have_assist_policy_ = true;
+  }
+}
+
+void AssistTick::on_learner_stall(std::uint64_t tick) noexcept {
+  // docs/safety.md "Learner heartbeat": stop learning. The rollout being scored is handed back
+  // (the learner reruns it once it beats again); then ASSIST with the last policy that ran in
+  // ASSIST, or zero-force (transparent) without one. The torque law keeps running throughout:
+  // the slew limit bounds the step when the reference changes from the wearer to the DMP.
+  stall_handled_ = true;
+  ++learner_fallbacks_;
+  learner_fallback_tick_ = tick;
+  if (mode_ == Mode::kRollout) {
+    PolicyMsg m;
+    m.id = policy_id_;
+    m.mode = Mode::kRollout;
+    refuse(m, Refusal::kNotRunnable, tick);
+  }
+  if (have_assist_policy_ && safety_.request(exo::core::SafetyState::kAssist)) {
+    dmp_.set_policy(last_assist_policy_);
+    policy_id_ = last_assist_id_;
+    mode_ = Mode::kAssist;
+  } else {
+    mode_ = Mode::kTransparent;
   }
 }
 
@@ -157,7 +226,7 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   }
   if (switch_pending_ && ti.tick >= switch_at_tick_) {
     switch_pending_ = false;
-    take_next_policy();
+    take_next_policy(ti.tick);
   }
   // 2. Desired trajectory at the AFO phase.
   const double omega = kTwoPi * afo_.frequency_hz();
@@ -225,8 +294,18 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   // delayed-torque term winds up and jumps when torque is allowed again.
   ctl_.set_applied(applied);
   last_tau_ = applied;
-  if (st == exo::core::SafetyState::kFault || st == exo::core::SafetyState::kSafeStop) {
+  // A cycle without the torque law (fault, safe stop, an operator's IDLE) says nothing about
+  // the policy that was loaded.
+  if ((torque_started_ && !exo::core::torque_allowed(st)) ||
+      st == exo::core::SafetyState::kFault || st == exo::core::SafetyState::kSafeStop) {
     bad_cycle_ = true;
+  }
+  // The supervisor's learner-stall advisory (set in ZERO_FORCE only) is acted on once per stall;
+  // it clears when the learner beats again, and the learner may then start a new episode.
+  if (safety_.learner_stalled()) {
+    if (!stall_handled_) on_learner_stall(ti.tick);
+  } else {
+    stall_handled_ = false;
   }
 
   rec.tick = ti.tick;

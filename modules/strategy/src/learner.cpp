@@ -82,6 +82,7 @@ void Learner::publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t
   msg.policy = p;
   msg.id = id;
   msg.mode = m;
+  if (m != Mode::kRollout) last_mode_msg_ = msg;
   // The ring holds a whole batch; a full ring means the RT side stopped consuming (fault): drop.
   (void)ch_.policies.try_push(msg);
 }
@@ -94,7 +95,52 @@ void Learner::run_once() {
   }
 }
 
+void Learner::on_refusal(const CycleReport& r) {
+  if (r.refusal == Refusal::kNotRunnable) ++stats_.policies_handed_back;
+  if (r.mode != Mode::kRollout) {
+    // A mode change (ASSIST, back to transparent) that could not run now: offer it again.
+    if (r.refusal == Refusal::kNotRunnable && r.policy_id == last_mode_msg_.id &&
+        last_mode_msg_.id != 0) {
+      publish(last_mode_msg_.policy, last_mode_msg_.mode, next_id_++);
+    }
+    return;
+  }
+  if (phase_ != LearnerPhase::kLearning) return;
+  const auto it = std::find(batch_ids_.begin(), batch_ids_.end(), r.policy_id);
+  if (it == batch_ids_.end()) return;  // not one of ours (e.g. injected)
+  const auto k = static_cast<std::size_t>(it - batch_ids_.begin());
+  if (batch_done_[k]) return;
+  if (r.refusal == Refusal::kNotRunnable) {
+    // Fine but not runnable now (drive off, learner stalled): the same sample, a new id.
+    batch_ids_[k] = next_id_++;
+    publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k]);
+    return;
+  }
+  // Refused at the exchange: an infeasible sample. Safe exploration (the paper): an invalid
+  // sample never runs, a feasible one is drawn instead, exactly like a screening failure. Only
+  // if that keeps failing does the slot get the batch's worst cost, so the batch still completes.
+  ++stats_.rollouts_refused_rt;
+  if (++batch_refusals_[k] <= cfg_.protocol.max_resample) {
+    sample_slot(k);
+    return;
+  }
+  ++stats_.rollouts_infeasible;
+  batch_infeasible_[k] = true;
+  batch_done_[k] = true;
+  maybe_finish_batch(r.cycle);
+}
+
+void Learner::maybe_finish_batch(std::uint64_t cycle) {
+  if (std::all_of(batch_done_.begin(), batch_done_.end(), [](bool b) { return b; })) {
+    finish_batch(cycle);
+  }
+}
+
 void Learner::on_report(const CycleReport& r) {
+  if (r.kind == ReportKind::kPolicyRefused) {
+    on_refusal(r);
+    return;
+  }
   cycles_.push_back({r, phase_});
   switch (phase_) {
     case LearnerPhase::kExtract: {
@@ -128,9 +174,7 @@ void Learner::on_report(const CycleReport& r) {
       batch_done_[k] = true;
       ++stats_.rollouts_run;
       if (r.max_abs_force_n > cfg_.safety.interaction_force_max_n) ++stats_.rollouts_unsafe_run;
-      if (std::all_of(batch_done_.begin(), batch_done_.end(), [](bool b) { return b; })) {
-        finish_batch(r.cycle);
-      }
+      maybe_finish_batch(r.cycle);
       break;
     }
     case LearnerPhase::kAssist: {
@@ -196,24 +240,45 @@ void Learner::start_batch() {
   batch_bins_.assign(K, {});
   batch_cost_.assign(K, 0.0);
   batch_done_.assign(K, false);
-  for (std::size_t k = 0; k < K; ++k) {
-    bool ok = false;
-    for (std::uint32_t attempt = 0; attempt <= cfg_.protocol.max_resample && !ok; ++attempt) {
-      pi2_->sample(rng_, batch_x_[k]);  // clipped to the trained latent bounds
-      ok = screen(policy_from(batch_x_[k]));
-      if (!ok) ++stats_.rollouts_rejected;
-    }
-    if (!ok) {  // nothing safe nearby: rerun the mean, which passed before
-      const auto& m = pi2_->mean();
-      std::copy(m.data(), m.data() + dim_, batch_x_[k].begin());
-    }
-    batch_ids_[k] = next_id_++;
-    publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k]);
+  batch_refusals_.assign(K, 0);
+  batch_infeasible_.assign(K, false);
+  for (std::size_t k = 0; k < K; ++k) sample_slot(k);
+}
+
+void Learner::sample_slot(std::size_t k) {
+  bool ok = false;
+  for (std::uint32_t attempt = 0; attempt <= cfg_.protocol.max_resample && !ok; ++attempt) {
+    pi2_->sample(rng_, batch_x_[k]);  // clipped to the trained latent bounds
+    ok = screen(policy_from(batch_x_[k]));
+    if (!ok) ++stats_.rollouts_rejected;
   }
+  if (!ok) {  // nothing safe nearby: rerun the mean, which passed before
+    const auto& m = pi2_->mean();
+    std::copy(m.data(), m.data() + dim_, batch_x_[k].begin());
+  }
+  batch_ids_[k] = next_id_++;
+  publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k]);
 }
 
 void Learner::finish_batch(std::uint64_t cycle) {
   const std::size_t K = batch_x_.size();
+  // Infeasible slots (refused by the RT side max_resample + 1 times) take the per-bin costs of
+  // the batch's worst rollout that ran: PI²-CMA's weight exp(-h (S - S_min)/(S_max - S_min))
+  // then gives them (almost) no say. A batch with no feasible rollout cannot update: redraw.
+  std::size_t worst = K;
+  for (std::size_t k = 0; k < K; ++k) {
+    if (!batch_infeasible_[k] && (worst == K || batch_cost_[k] > batch_cost_[worst])) worst = k;
+  }
+  if (worst == K) {
+    ++stats_.batches_discarded;
+    start_batch();
+    return;
+  }
+  for (std::size_t k = 0; k < K; ++k) {
+    if (!batch_infeasible_[k]) continue;
+    batch_bins_[k] = batch_bins_[worst];
+    batch_cost_[k] = batch_cost_[worst];
+  }
   const auto B = static_cast<Eigen::Index>(batch_bins_[0].size());
   Eigen::MatrixXd X(static_cast<Eigen::Index>(K), static_cast<Eigen::Index>(dim_));
   Eigen::MatrixXd C(static_cast<Eigen::Index>(K), B);

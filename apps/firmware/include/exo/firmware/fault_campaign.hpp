@@ -61,6 +61,11 @@ struct FaultRow {
   // A limit exceeded by the exo's true state while the drive was off (> 200 ms after the last
   // torque command): the wearer moving a passive link; reported, not counted as a violation.
   std::string passive_excursion;
+  // The supervisor's own count of joint-range excursions with the drive off (recorded, never
+  // latched: docs/safety.md "Passive joint-range excursions").
+  std::uint64_t passive_range_excursions = 0;
+  // Reactions of the strategy to the learner-stall advisory (learner hang).
+  std::uint64_t learner_fallbacks = 0;
   bool nan_reached_hal = false;
   std::string reason;       // supervisor fault reason
   std::string final_state;  // supervisor state at the end of the run

@@ -61,10 +61,22 @@ class AssistTick {
   // Policies refused at the exchange (non-finite or out-of-bounds weights): never ran.
   std::uint64_t rejected_policies() const noexcept { return rejected_policies_; }
   std::uint32_t policy_id() const noexcept { return policy_id_; }
+  // Policies popped while they could not run (drive off, learner stalled): handed back to the
+  // learner as Refusal::kNotRunnable, never run and never allowed to change the safety state.
+  std::uint64_t deferred_policies() const noexcept { return deferred_policies_; }
+  // Refusal reports that did not fit in the report ring (the learner is gone).
+  std::uint64_t dropped_refusals() const noexcept { return dropped_refusals_; }
+  // Reactions to the supervisor's learner-stall advisory (docs/safety.md): learning stopped,
+  // back to ASSIST with the last accepted assist policy, or zero-force (transparent) without one.
+  std::uint64_t learner_fallbacks() const noexcept { return learner_fallbacks_; }
+  std::uint64_t learner_fallback_tick() const noexcept { return learner_fallback_tick_; }
+  bool have_assist_policy() const noexcept { return have_assist_policy_; }
 
  private:
   void end_cycle(std::uint64_t tick) noexcept;
-  void take_next_policy() noexcept;
+  void take_next_policy(std::uint64_t tick) noexcept;
+  void on_learner_stall(std::uint64_t tick) noexcept;
+  void refuse(const PolicyMsg& m, Refusal why, std::uint64_t tick) noexcept;
   bool policy_acceptable(const exo::primitives::DmpPolicy& p) const noexcept;
 
   AssistConfig cfg_;
@@ -92,15 +104,23 @@ class AssistTick {
   std::uint64_t cycle_ = 0;
   std::uint64_t dropped_reports_ = 0;
   std::uint64_t rejected_policies_ = 0;
+  std::uint64_t deferred_policies_ = 0;
+  std::uint64_t dropped_refusals_ = 0;
+  std::uint64_t learner_fallbacks_ = 0;
+  std::uint64_t learner_fallback_tick_ = 0;
+  bool stall_handled_ = false;
+  // The last policy that ran in ASSIST: what a stalled learner falls back to.
+  exo::primitives::DmpPolicy last_assist_policy_{};
+  std::uint32_t last_assist_id_ = 0;
+  bool have_assist_policy_ = false;
   double sum_sq_track_ = 0.0, sum_sq_force_ = 0.0, max_abs_force_ = 0.0;
   std::uint32_t cycle_ticks_ = 0;
   double th_min_ = 1e300, th_max_ = -1e300;
   double prev_dtheta_h_ = 0.0, ddtheta_h_ = 0.0;
   double prev_dtheta_e_ = 0.0, ddtheta_e_ = 0.0;
   bool bad_cycle_ = false;
-  bool torque_started_ = false;
-  double last_tau_ = 0.0;  // torque applied on the previous tick  // IDLE -> ZERO_FORCE once after
-                           // start; never after a fault
+  bool torque_started_ = false;  // IDLE -> ZERO_FORCE once after start; never after a fault
+  double last_tau_ = 0.0;  // torque applied on the previous tick
   // Learner heartbeat as the supervisor sees it: it advances every tick while the learner owes
   // no cycle report, and freezes while one waits unanswered (a hung or crashed learner).
   std::uint64_t learner_heartbeat_ = 0;

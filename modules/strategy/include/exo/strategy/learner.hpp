@@ -60,6 +60,13 @@ struct LearnerStats {
   std::uint32_t rollouts_run = 0;
   std::uint32_t rollouts_rejected = 0;    // decoded samples that failed screening (never ran)
   std::uint32_t rollouts_unsafe_run = 0;  // rollouts that ran and exceeded a force/limit bound
+  // Rollouts the RT side refused at the exchange (Refusal::kUnacceptable): infeasible samples,
+  // resampled like a screening failure; after max_resample refusals of one slot the slot gets
+  // the worst cost of the batch (rollouts_infeasible).
+  std::uint32_t rollouts_refused_rt = 0;
+  std::uint32_t rollouts_infeasible = 0;
+  std::uint32_t policies_handed_back = 0;  // Refusal::kNotRunnable: republished unchanged
+  std::uint32_t batches_discarded = 0;     // every rollout of a batch infeasible: no update
 };
 
 class Learner {
@@ -79,6 +86,10 @@ class Learner {
 
  private:
   void on_report(const CycleReport& r);
+  void on_refusal(const CycleReport& r);
+  // Draws slot k's sample (screened, max_resample attempts, else the mean) and publishes it.
+  void sample_slot(std::size_t k);
+  void maybe_finish_batch(std::uint64_t cycle);
   void start_learning(const CycleReport& r);
   void start_batch();
   void finish_batch(std::uint64_t cycle);
@@ -111,6 +122,9 @@ class Learner {
   std::vector<std::vector<double>> batch_bins_;
   std::vector<double> batch_cost_;
   std::vector<bool> batch_done_;
+  std::vector<std::uint32_t> batch_refusals_;  // RT refusals (kUnacceptable) per slot
+  std::vector<bool> batch_infeasible_;         // slot given up: worst cost of the batch
+  PolicyMsg last_mode_msg_{};                  // last non-rollout policy published
   std::vector<double> baseline_y_;  // θd of the GPR estimate over one cycle (screening reference)
   exo::primitives::DmpPolicy mean_policy_{};
 

@@ -27,8 +27,23 @@ struct PolicyMsg {
   Mode mode = Mode::kTransparent;
 };
 
-// RT -> learner: one finished gait cycle.
+// What a CycleReport carries: a finished gait cycle, or a policy the RT side did not run.
+enum class ReportKind : std::uint8_t {
+  kCycle = 0,
+  kPolicyRefused = 1,  // policy_id/mode name the refused PolicyMsg; the cycle fields are unset
+};
+// Why the RT side did not run a policy (ReportKind::kPolicyRefused).
+enum class Refusal : std::uint8_t {
+  kNone = 0,
+  kUnacceptable = 1,  // failed the exchange's acceptance check (corrupted): an infeasible sample
+  kNotRunnable = 2,   // fine, but cannot run now (drive off, learner stalled): hand it back
+};
+const char* to_string(Refusal r);
+
+// RT -> learner: one finished gait cycle, or one refused policy (kind).
 struct CycleReport {
+  ReportKind kind = ReportKind::kCycle;
+  Refusal refusal = Refusal::kNone;
   std::uint64_t cycle = 0;
   std::uint64_t end_tick = 0;
   std::uint32_t policy_id = 0;
