@@ -8,10 +8,19 @@
 // Writes DIR/summary.json (drives_enabled, frames_tx, frames_rx, faults, allocations_in_loop, ...)
 // and DIR/can.log (candump log format, replayable with canplayer).
 //
-// The controller here is a placeholder hold-position law (PD to the angle at enable, small
-// gains); the lead wires the full strategy in later.
+// The controller is the firmware's, the same as `exo sim` runs over SimHal: FirmwareTask +
+// AssistTick (RT, 1 kHz: AFO -> DMP -> TDE-CFONTSM -> safety supervisor) + LearnerTask (low
+// priority: GPR -> encoder -> PI²-CMA -> decoder), built by exo::firmware::build_strategy. SPEX
+// has no shank IMU: θh is SpexHal's cuff-model virtual sensor. With --bus virtual each drive
+// moves the exo::sim plant and wearer of --scenario (PlantDriveMechanics), in lock-step, so the
+// run is the `exo sim` experiment through the real CAN protocol. --law hold is the bring-up law
+// (PD hold-position around the angle at enable, --kp/--kd) on a bench without wearer.
+//
+// Besides summary.json (also the strategy's keys, as exo sim's) and can.log: ticks.csv,
+// cycles.csv, updates.csv (strategy).
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,8 +33,12 @@
 #include "command.hpp"
 #include "exo/core/alloc_guard.hpp"
 #include "exo/core/clock.hpp"
+#include "exo/core/config.hpp"
 #include "exo/core/executive.hpp"
 #include "exo/firmware/firmware_task.hpp"
+#include "exo/firmware/learner_task.hpp"
+#include "exo/firmware/strategy_setup.hpp"
+#include "exo/firmware/tick_csv.hpp"
 #include "exo/firmware/udp_stream.hpp"
 #include "exo/hal/recording_bus.hpp"
 #include "exo/hal/socketcan_bus.hpp"
@@ -33,6 +46,8 @@
 #include "exo/hal/spex_hal.hpp"
 #if EXO_HAVE_SIM
 #include "exo/sim/canopen_drive.hpp"
+#include "exo/sim/plant_drive_mechanics.hpp"
+#include "exo/sim/scenario.hpp"
 #endif
 
 namespace {
@@ -52,9 +67,10 @@ class TimeSourceClock final : public core::Clock {
   bool virtual_;
 };
 
-class RunTask final : public core::RtTask {
+// Bring-up law (--law hold): PD to the angle at enable.
+class HoldTask final : public core::RtTask {
  public:
-  RunTask(hal::SpexHal& h, double kp, double kd) : hal_(h), kp_(kp), kd_(kd) {
+  HoldTask(hal::SpexHal& h, double kp, double kd) : hal_(h), kp_(kp), kd_(kd) {
     cmd_.n_joints = h.n_joints();
   }
   void tick(const core::TickContext&) noexcept override {
@@ -107,6 +123,32 @@ class RunTask final : public core::RtTask {
   double period_s_ = 0.001;
 };
 
+// The firmware's view of SpexHal, counting the ticks the drives were torque-enabled (the
+// summary's drives_enabled); everything else is forwarded. RT methods stay noexcept.
+class EnabledCountingHal final : public hal::Hal {
+ public:
+  explicit EnabledCountingHal(hal::SpexHal& h) : h_(h) {}
+  bool start() override { return h_.start(); }
+  hal::HalStatus read(SensorFrame& f) noexcept override {
+    const auto st = h_.read(f);
+    if (h_.enabled()) ++enabled_ticks_;
+    return st;
+  }
+  hal::HalStatus write(const CommandFrame& c) noexcept override { return h_.write(c); }
+  hal::HalStatus enable() noexcept override { return h_.enable(); }
+  bool enabled() const noexcept override { return h_.enabled(); }
+  void safe_stop() noexcept override { h_.safe_stop(); }
+  void stop() override { h_.stop(); }
+  std::uint32_t n_joints() const noexcept override { return h_.n_joints(); }
+  std::string_view name() const noexcept override { return h_.name(); }
+  std::string_view last_error() const noexcept override { return h_.last_error(); }
+  std::uint64_t enabled_ticks() const noexcept { return enabled_ticks_; }
+
+ private:
+  hal::SpexHal& h_;
+  std::uint64_t enabled_ticks_ = 0;
+};
+
 // Non-RT side of the live view: drains the telemetry ring into the UDP stream.
 class UdpTask final : public core::BackgroundTask {
  public:
@@ -136,19 +178,36 @@ std::string json_escape(std::string_view s) {
 int cmd_run(int argc, char** argv) {
   CLI::App app{"run the firmware loop on a HAL backend"};
   std::string hal_name = "spex", bus_name = "virtual", out = "out/run", config, iface;
+  std::string law = "strategy", scenario, model;
   double duration = 1.0, kp = 20.0, kd = 0.5;
+  std::uint64_t seed = 0;
+  std::uint32_t log_every = 10;
+  bool progress = false;
   app.add_option("--hal", hal_name, "HAL backend")->check(CLI::IsMember({"spex"}));
   app.add_option("--bus", bus_name, "CAN transport")
       ->check(CLI::IsMember({"virtual", "socketcan", "socketcand"}));
   std::string endpoint = "127.0.0.1:29536";
   app.add_option("--endpoint", endpoint,
                  "socketcand server HOST:PORT for --bus socketcand (bus name: [bus] interface)");
-  app.add_option("--duration", duration, "seconds to run")->check(CLI::Range(0.001, 3600.0));
-  app.add_option("--out", out, "output directory (summary.json, can.log)");
+  app.add_option("--duration", duration, "seconds to run")->check(CLI::Range(0.001, 1.0e6));
+  app.add_option("--out", out, "output directory (summary.json, can.log, ...)");
   app.add_option("--config", config, "SPEX config (default: <config dir>/spex.toml)");
   app.add_option("--iface", iface, "override [bus] interface");
-  app.add_option("--kp", kp, "hold-position gain [N·m/rad]");
-  app.add_option("--kd", kd, "hold-position damping [N·m·s/rad]");
+  app.add_option("--law", law,
+                 "controller: strategy (the paper's, as exo sim) | hold (bring-up: PD hold)")
+      ->check(CLI::IsMember({"strategy", "hold"}))
+      ->capture_default_str();
+  app.add_option("--scenario", scenario,
+                 "scenario file: plant + wearer of the simulated drives (--bus virtual), seed "
+                 "and [protocol] (default: <config dir>/scenarios/paper_sim.toml)");
+  app.add_option("--model", model, "model file (default: <config dir>/models/exo_model.bin)");
+  app.add_option("--seed", seed, "seed (default: the scenario's)");
+  app.add_option("--log-every", log_every, "ticks per logged telemetry record (ticks.csv)")
+      ->check(CLI::Range(1u, 100000u))
+      ->capture_default_str();
+  app.add_flag("--progress", progress, "progress bar (strategy)");
+  app.add_option("--kp", kp, "hold-position gain [N·m/rad] (--law hold)");
+  app.add_option("--kd", kd, "hold-position damping [N·m·s/rad] (--law hold)");
   firmware::UdpStreamOptions udp_opt;
   udp_opt.signals = "theta_e,dtheta_e,theta_d,force,torque";
   app.add_option("--udp", udp_opt.port, "live view: JSON datagrams to 127.0.0.1:PORT (PlotJuggler)")
@@ -163,9 +222,55 @@ int cmd_run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  const bool strategy_law = law == "strategy";
+  const bool is_virtual = bus_name == "virtual";
+  const fs::path cfg_dir = exo::app::config_dir();
+  if (scenario.empty()) scenario = (cfg_dir / "scenarios" / "paper_sim.toml").string();
   hal::SpexParams p;
+  // Start-up (non-RT): configs, the scenario, the model and the strategy objects are loaded and
+  // built before the bus is opened, so no CAN timeout runs while files load.
+  firmware::StrategyScenario ss;
+  std::unique_ptr<firmware::Strategy> st;
+#if EXO_HAVE_SIM
+  exo::sim::SimScenario sim_sc;
+#endif
   try {
-    p = hal::load_spex_file(config.empty() ? exo::app::config_dir() + "/spex.toml" : config);
+    p = hal::load_spex_file(config.empty() ? (cfg_dir / "spex.toml").string() : config);
+    if (strategy_law) {
+      auto doc = exo::cfg::Document::load(scenario);
+      auto root = doc.root();
+      ss = firmware::load_strategy_scenario(root, scenario);
+#if EXO_HAVE_SIM
+      if (is_virtual) {
+        sim_sc = exo::sim::load_sim_scenario(root);
+        root.finish();
+      }
+#endif
+      // On a real bus only [scenario] and [protocol] apply: the wearer is real.
+    }
+    if (app.count("--seed") == 0) seed = ss.seed;
+    if (strategy_law) {
+      firmware::StrategyOptions so;
+      so.config_dir = cfg_dir;
+      so.model = model;
+      so.protocol = ss.protocol;
+      so.seed = seed;
+      so.quiet = is_virtual;
+      st = firmware::build_strategy(so);
+      for (const auto& J : p.joints) {
+        if (J.human_from_cuff &&
+            std::abs(J.cuff_stiffness_n_rad - st->fc.assist.safety.cuff_stiffness_n_rad) >
+                1e-9 * J.cuff_stiffness_n_rad)
+          std::fprintf(stderr,
+                       "exo run: warning: spex.toml cuff_stiffness_n_rad (%g) differs from "
+                       "safety.toml's (%g): the same cuff\n",
+                       J.cuff_stiffness_n_rad, st->fc.assist.safety.cuff_stiffness_n_rad);
+      }
+      if (st->fc.executive.period_ns !=
+          static_cast<std::int64_t>(std::llround(1e9 / p.control_rate_hz)))
+        throw std::runtime_error(
+            "spex.toml control_rate_hz differs from executive.toml's rt_control rate");
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "exo run: %s\n", e.what());
     return 2;
@@ -180,7 +285,7 @@ int cmd_run(int argc, char** argv) {
       std::fprintf(stderr, "exo run: %s\n", e.what());
       return 2;
     }
-    tele = std::make_unique<firmware::TelemetryRing>();
+    if (!strategy_law) tele = std::make_unique<firmware::TelemetryRing>();
   }
   fs::create_directories(out);
   const auto period = static_cast<std::int64_t>(std::llround(1e9 / p.control_rate_hz));
@@ -193,21 +298,47 @@ int cmd_run(int argc, char** argv) {
   std::unique_ptr<hal::SocketcandBus> scd;
 #if EXO_HAVE_SIM
   std::unique_ptr<sim::CanopenDriveWorld> world;
-  std::vector<std::unique_ptr<sim::GearedJointMechanics>> mechs;
+  std::vector<std::unique_ptr<sim::DriveMechanics>> mechs;
+  sim::PlantDriveMechanics* plant0 = nullptr;
+  double plant_t0_s = 0.0;  // plant time at the first tick (truth.csv uses the tick time base)
 #endif
-  if (bus_name == "virtual") {
+  if (is_virtual) {
 #if EXO_HAVE_SIM
     world = std::make_unique<sim::CanopenDriveWorld>(period);
     for (const auto& J : p.joints) {
-      sim::GearedJointParams m;
-      m.gear_ratio = J.gear_ratio;
-      m.gear_efficiency = J.gear_efficiency;
-      m.angle0_rad = 0.5 * (J.angle_min_rad + J.angle_max_rad);
-      m.gravity_nm = 2.0;
-      m.cuff_k_nm_per_rad = 5.0;
-      m.force_n_per_mv = J.force_n_per_mv;
-      m.force_offset_mv = J.force_offset_mv;
-      mechs.push_back(std::make_unique<sim::GearedJointMechanics>(m));
+      if (strategy_law) {
+        // The scenario's plant and wearer behind the drive's gear.
+        sim::PlantDriveParams d;
+        d.gear_ratio = J.gear_ratio;
+        d.gear_efficiency = J.gear_efficiency;
+        d.direction = J.direction;
+        d.angle_offset_rad = J.angle_offset_rad;
+        d.force_n_per_mv = J.force_n_per_mv;
+        d.force_offset_mv = J.force_offset_mv;
+        try {
+          auto m = std::make_unique<sim::PlantDriveMechanics>(sim_sc, d, seed);
+          if (plant0 == nullptr) {
+            plant0 = m.get();
+            // Ground truth every 10 ms for truth.csv (independent checks of θh and tracking).
+            m->reserve_truth_log(static_cast<std::size_t>(duration * 100.0) + 1000, 0.01);
+          }
+          mechs.push_back(std::move(m));
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "exo run: %s\n", e.what());
+          return 2;
+        }
+      } else {
+        // Bring-up bench: the drive and link, gravity and a soft cuff to a resting shank.
+        sim::GearedJointParams m;
+        m.gear_ratio = J.gear_ratio;
+        m.gear_efficiency = J.gear_efficiency;
+        m.angle0_rad = 0.5 * (J.angle_min_rad + J.angle_max_rad);
+        m.gravity_nm = 2.0;
+        m.cuff_k_nm_per_rad = 5.0;
+        m.force_n_per_mv = J.force_n_per_mv;
+        m.force_offset_mv = J.force_offset_mv;
+        mechs.push_back(std::make_unique<sim::GearedJointMechanics>(m));
+      }
       sim::CanopenDriveConfig c;
       c.node_id = J.node_id;
       c.od = p.od;
@@ -259,35 +390,93 @@ int cmd_run(int argc, char** argv) {
   bool alloc_hooked = exo::alloc_guard::installed();
   std::uint64_t enabled_ticks = 0;
   core::RunReport rep;
+  double wall_s = 0.0;
+  std::uint64_t telemetry_dropped = 0;
+  std::string safety_state = "-", fault_reason = "-";
+  firmware::StrategyFigures figures;
   if (started) {
+    // Torque is enabled only once the drives reach operation enabled and the sensors are fresh
+    // and in range: SpexHal's rule, applied in every write().
     enable_ok = spex.enable() == hal::HalStatus::kOk;
-    core::ExecutiveConfig ec;
-    ec.period_ns = period;
-    ec.watchdog_timeout_ns = bus_name == "virtual" ? 0 : 200'000'000;
-    ec.quiet = bus_name == "virtual";
-    TimeSourceClock clock(*time, bus_name == "virtual");
-    core::Executive exec(ec, clock);
-    RunTask task(spex, kp, kd);
-    task.set_period_s(static_cast<double>(period) * 1e-9);
-    task.set_telemetry(tele.get());
-    std::unique_ptr<UdpTask> udp_task;
-    if (udp) {
-      udp_task = std::make_unique<UdpTask>(
-          *tele, *udp,
-          static_cast<std::size_t>(std::max(1.0, p.control_rate_hz / udp_opt.rate_hz)));
+    TimeSourceClock clock(*time, is_virtual);
+    const auto t0 = std::chrono::steady_clock::now();
+    if (strategy_law) {
+      core::ExecutiveConfig ec = st->fc.executive;
+      ec.quiet = is_virtual;
+      core::Executive exec(ec, clock);
+      EnabledCountingHal h(spex);
+      std::unique_ptr<firmware::TickCsvWriter> csv;
+      csv = std::make_unique<firmware::TickCsvWriter>(fs::path(out) / "ticks.csv");
+      firmware::LearnerTask bg(*st->learner, *st->telemetry, csv.get(), ticks, progress);
+      if (udp) {
+        const double record_hz = p.control_rate_hz / static_cast<double>(log_every);
+        bg.set_udp(udp.get(), static_cast<std::size_t>(std::max(1.0, record_hz / udp_opt.rate_hz)));
+      }
+      firmware::FirmwareTask fw(h, *st->tick, *st->telemetry, log_every);
+      fw.set_last_tick(ticks - 1);
+#if EXO_HAVE_SIM
+      if (plant0 != nullptr) plant_t0_s = plant0->truth().t_s;
+#endif
+      rep = exec.run(fw, &bg, ticks);
+      fw.finish();
+      bg.run_once();  // the last report and records
+      bg.drain();
+      if (progress) std::fprintf(stderr, "\n");
+      alloc = fw.allocations();
+      telemetry_dropped = fw.telemetry_dropped();
+      enabled_ticks = h.enabled_ticks();
+      const auto& sup = st->tick->supervisor();
+      safety_state = core::to_string(sup.state());
+      fault_reason = core::to_string(sup.reason());
+      figures = firmware::strategy_figures(*st->learner);
+    } else {
+      core::ExecutiveConfig ec;
+      ec.period_ns = period;
+      ec.watchdog_timeout_ns = is_virtual ? 0 : 200'000'000;
+      ec.quiet = is_virtual;
+      core::Executive exec(ec, clock);
+      HoldTask task(spex, kp, kd);
+      task.set_period_s(static_cast<double>(period) * 1e-9);
+      task.set_telemetry(tele.get());
+      std::unique_ptr<UdpTask> udp_task;
+      if (udp) {
+        udp_task = std::make_unique<UdpTask>(
+            *tele, *udp,
+            static_cast<std::size_t>(std::max(1.0, p.control_rate_hz / udp_opt.rate_hz)));
+      }
+      exo::alloc_guard::reset();
+      rep = exec.run(task, udp_task.get(), ticks);
+      if (udp_task) udp_task->run_once();
+      alloc = exo::alloc_guard::count();
+      enabled_ticks = task.enabled_ticks();
     }
-    exo::alloc_guard::reset();
-    rep = exec.run(task, udp_task.get(), ticks);
-    if (udp_task) udp_task->run_once();
-    alloc = exo::alloc_guard::count();
-    enabled_ticks = task.enabled_ticks();
+    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     spex.stop();
   }
   const bool log_ok = rec.write_candump(fs::path(out) / "can.log");
+  if (strategy_law && st) {
+    try {
+      firmware::write_cycles_csv(fs::path(out) / "cycles.csv", st->learner->cycles());
+      firmware::write_updates_csv(fs::path(out) / "updates.csv", st->learner->updates());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "exo run: %s\n", e.what());
+    }
+  }
 
+#if EXO_HAVE_SIM
+  if (plant0 != nullptr) {
+    std::ofstream tc(fs::path(out) / "truth.csv");
+    tc.precision(12);
+    tc << "t [s],theta_e [rad],theta_h [rad],f_int [N]\n";
+    for (const auto& x : plant0->truth_log())
+      tc << x.t_s - plant_t0_s << ',' << x.theta_e << ',' << x.theta_h << ',' << x.f_int << '\n';
+  }
+#endif
   std::ofstream js(fs::path(out) / "summary.json");
+  js.precision(10);
   js << "{\n";
   js << "  \"hal\": \"spex\",\n  \"bus\": \"" << bus_name << "\",\n";
+  js << "  \"law\": \"" << law << "\",\n";
   js << "  \"duration_s\": " << duration << ",\n  \"ticks\": " << rep.ticks << ",\n";
   js << "  \"started\": " << (started ? "true" : "false") << ",\n";
   js << "  \"enable_accepted\": " << (enable_ok ? "true" : "false") << ",\n";
@@ -300,8 +489,24 @@ int cmd_run(int argc, char** argv) {
   js << "  \"allocations_in_loop\": " << alloc << ",\n";
   js << "  \"alloc_guard_installed\": " << (alloc_hooked ? "true" : "false") << ",\n";
   js << "  \"overruns\": " << rep.overruns << ",\n";
+  js << "  \"wall_s\": " << wall_s << ",\n";
   js << "  \"udp_sent\": " << (udp ? udp->sent() : 0) << ",\n";
   js << "  \"udp_errors\": " << (udp ? udp->errors() : 0) << ",\n";
+  if (strategy_law) {
+    js << "  \"scenario\": \"" << json_escape(ss.name) << "\",\n";
+    js << "  \"seed\": " << seed << ",\n";
+    js << "  \"search_space\": \"" << exo::strategy::to_string(st->protocol.space) << "\",\n";
+    js << "  \"assist_law\": \"" << exo::strategy::to_string(st->protocol.law) << "\",\n";
+    firmware::write_strategy_json_fields(js, figures);
+    js << "  \"telemetry_dropped\": " << telemetry_dropped << ",\n";
+    js << "  \"safety_state\": \"" << safety_state << "\",\n";
+    js << "  \"fault_reason\": \"" << fault_reason << "\",\n";
+    js << "  \"human_estimate\": \"cuff model: theta_h = theta_e + F/k (SpexHal, kDerived)\",\n";
+#if EXO_HAVE_SIM
+    if (plant0 != nullptr)
+      js << "  \"plant_failed\": " << (plant0->failed() ? "true" : "false") << ",\n";
+#endif
+  }
   js << "  \"drives\": [";
   for (std::size_t j = 0; j < p.joints.size(); ++j) {
     const auto& d = spex.drive(j);
@@ -321,17 +526,25 @@ int cmd_run(int argc, char** argv) {
   js << "],\n  \"last_error\": \"" << json_escape(spex.last_error()) << "\"\n}\n";
   js.close();
   std::printf(
-      "exo run: %s, %llu ticks, drives_enabled=%s, frames tx=%llu rx=%llu, faults=%zu, "
-      "allocations_in_loop=%llu -> %s\n",
-      started ? "started" : "start FAILED", static_cast<unsigned long long>(rep.ticks),
+      "exo run: %s, law %s, %llu ticks, drives_enabled=%s, frames tx=%llu rx=%llu, faults=%zu, "
+      "allocations_in_loop=%llu",
+      started ? "started" : "start FAILED", law.c_str(), static_cast<unsigned long long>(rep.ticks),
       enabled_ticks > 0 ? "true" : "false", static_cast<unsigned long long>(bus->counters().tx),
       static_cast<unsigned long long>(bus->counters().rx), spex.faults().size(),
-      static_cast<unsigned long long>(alloc), out.c_str());
+      static_cast<unsigned long long>(alloc));
+  if (strategy_law)
+    std::printf(", cycles=%llu updates=%u converged=%s rms_tracking=%.3f deg rms_force=%.3f N",
+                static_cast<unsigned long long>(figures.cycles), figures.updates,
+                figures.converged ? "true" : "false", figures.rms_tracking_deg,
+                figures.rms_force_n);
+  std::printf(" -> %s\n", out.c_str());
   if (!started)
     std::fprintf(stderr, "exo run: start failed: %s\n", std::string(spex.last_error()).c_str());
   return started && log_ok ? 0 : 1;
 }
 }  // namespace
 
-EXO_COMMAND("run", "run the firmware loop on the SPEX HAL (--bus virtual: simulated drives)",
+EXO_COMMAND("run",
+            "run the firmware (strategy, or --law hold) on the SPEX HAL (--bus virtual: "
+            "simulated drives over the scenario's plant)",
             cmd_run);

@@ -17,6 +17,7 @@
 #include "exo/firmware/firmware_task.hpp"
 #include "exo/firmware/learner_task.hpp"
 #include "exo/firmware/replay_log.hpp"
+#include "exo/firmware/strategy_setup.hpp"
 #include "exo/firmware/tick_csv.hpp"
 #include "exo/learning/model.hpp"
 #include "exo/sim/scenario.hpp"
@@ -27,39 +28,18 @@
 namespace exo::firmware {
 
 namespace {
-using exo::cfg::Int;
-using exo::cfg::Num;
-using exo::cfg::Str;
-constexpr Str kName{"name", "", "scenario name (output folder, reports)"};
-constexpr Str kDesc{"description", "", "what the scenario reproduces"};
-constexpr Num kDuration{"duration_s", "s", 1.0, 1.0e6, 600.0, "simulated duration"};
-constexpr Int kSeed{"seed", "-", 0, 1'000'000'000, 1, "seed of every random source"};
-
 struct ScenarioFile {
-  std::string name, description;
-  double duration_s = 0.0;
-  std::uint64_t seed = 0;
-  exo::strategy::ProtocolParams protocol;
+  StrategyScenario strategy;  // [scenario] and [protocol]
   exo::sim::SimScenario sim;
-  double nominal_freq_hz = 0.0;
 };
 
 ScenarioFile load_scenario(const std::filesystem::path& file) {
   auto doc = exo::cfg::Document::load(file);
   auto root = doc.root();
   ScenarioFile s;
-  auto sc = root.section("scenario", true);
-  s.name = sc.get(kName);
-  s.description = sc.get(kDesc);
-  s.duration_s = sc.get(kDuration);
-  s.seed = static_cast<std::uint64_t>(sc.get(kSeed));
-  if (s.name.empty()) s.name = file.stem().string();
-  sc.finish();
-  auto pr = root.section("protocol");
-  s.protocol = exo::strategy::load_protocol(pr);
+  s.strategy = load_strategy_scenario(root, file);
   s.sim = exo::sim::load_sim_scenario(root);
   root.finish();
-  s.nominal_freq_hz = s.sim.human.frequency_hz;
   return s;
 }
 
@@ -70,13 +50,11 @@ exo::strategy::SearchSpace parse_space(const std::string& v) {
   if (v == "none") return exo::strategy::SearchSpace::kNone;
   throw std::invalid_argument("search space '" + v + "' is not one of autoencoder|pca|full|none");
 }
-
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 }  // namespace
 
 SimRunResult run_sim(const SimRunOptions& opt) {
-  ScenarioFile sf = load_scenario(opt.scenario);
-  FirmwareConfig fc = load_firmware_config(opt.config_dir);
+  ScenarioFile file = load_scenario(opt.scenario);
+  StrategyScenario& sf = file.strategy;
   if (opt.search_space) sf.protocol.space = parse_space(*opt.search_space);
   if (opt.assist_law) {
     if (*opt.assist_law == "sac") {
@@ -89,13 +67,19 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   }
   const std::uint64_t seed = opt.seed.value_or(sf.seed);
   const double duration = opt.duration_s.value_or(sf.duration_s);
-  const std::filesystem::path model_path =
-      opt.model.empty() ? opt.config_dir / "models" / "exo_model.bin" : opt.model;
-  const exo::learning::Model model = exo::learning::load_model(model_path);
 
-  fc.assist.protocol = sf.protocol;
-  fc.assist.omega0_rad_s = 2.0 * std::numbers::pi * fc.assist.afo.f0_hz;
-  fc.executive.quiet = !opt.realtime;
+  // Recording: the tick gets its own channels; the logger forwards (and logs) between them.
+  const bool record = opt.record && !opt.out.empty();
+  StrategyOptions so;
+  so.config_dir = opt.config_dir;
+  so.model = opt.model;
+  so.protocol = sf.protocol;
+  so.seed = seed;
+  so.quiet = !opt.realtime;
+  so.separate_tick_channels = record;
+  const std::unique_ptr<Strategy> st = build_strategy(so);
+  FirmwareConfig& fc = st->fc;
+  sf.protocol = st->protocol;  // SAC: space none
 
   std::unique_ptr<exo::core::Clock> clock;
   if (opt.realtime) {
@@ -103,34 +87,16 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   } else {
     clock = std::make_unique<exo::core::VirtualClock>();
   }
-  exo::sim::SimHal hal(sf.sim, *clock, seed);
+  exo::sim::SimHal hal(file.sim, *clock, seed);
   if (!hal.start()) throw std::runtime_error("sim HAL: " + std::string(hal.last_error()));
 
-  // SAC needs no trajectory: the baseline assists from the first cycle, nothing is learned.
-  if (sf.protocol.law == exo::strategy::AssistLaw::kSac) {
-    sf.protocol.space = exo::strategy::SearchSpace::kNone;
-    fc.assist.protocol.space = exo::strategy::SearchSpace::kNone;
-  }
-
-  auto channels = std::make_unique<exo::strategy::Channels>();
-  auto telemetry = std::make_unique<TelemetryRing>();
-  // Recording: the tick gets its own channels; the logger forwards (and logs) between them.
-  const bool record = opt.record && !opt.out.empty();
-  std::unique_ptr<exo::strategy::Channels> tick_channels;
+  exo::strategy::Channels* channels = st->channels.get();
+  exo::strategy::Channels* tick_channels = st->tick_channels.get();
+  TelemetryRing* telemetry = st->telemetry.get();
   std::unique_ptr<ReplayRing> replay_ring;
-  if (record) {
-    tick_channels = std::make_unique<exo::strategy::Channels>();
-    replay_ring = std::make_unique<ReplayRing>();
-  }
-  exo::strategy::AssistTick tick(fc.assist, record ? *tick_channels : *channels);
-  exo::strategy::LearnerConfig lc;
-  lc.protocol = sf.protocol;
-  lc.pi2 = fc.pi2;
-  lc.cost = fc.assist.cost;
-  lc.dmp = fc.assist.dmp;
-  lc.safety = fc.assist.safety;
-  lc.seed = seed;
-  exo::strategy::Learner learner(lc, model, *channels);
+  if (record) replay_ring = std::make_unique<ReplayRing>();
+  exo::strategy::AssistTick& tick = *st->tick;
+  exo::strategy::Learner& learner = *st->learner;
 
   std::unique_ptr<TickCsvWriter> csv;
   if (!opt.out.empty()) {
@@ -202,43 +168,14 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   r.fault_reason = exo::core::to_string(tick.supervisor().reason());
   r.fault_tick = tick.supervisor().fault_tick();
 
-  // The first convergence (paper: cycles and updates until R < η), and the ASSIST cycles after it
-  // until the run ends or the learner relearns.
-  std::uint64_t conv_cycle = 0;
-  bool found = false;
-  std::uint32_t updates_at_conv = 0;
-  for (std::size_t i = 0; i < r.cycles.size(); ++i) {
-    if (r.cycles[i].report.mode == exo::strategy::Mode::kAssist) {
-      conv_cycle = r.cycles[i].report.cycle;
-      found = true;
-      break;
-    }
-  }
-  if (found) {
-    for (const auto& u : r.updates_log) {
-      if (u.cycle < conv_cycle) updates_at_conv = u.update;
-    }
-  }
-  r.converged = found && r.learner.converged_at_cycle > 0 &&
-                (r.learner.converged || r.learner.relearn_events > 0);
-  r.cycles_to_converge = r.learner.cycles_to_converge;
-  r.updates = found ? updates_at_conv : r.learner.updates;
-  double ss_track = 0.0, ss_force = 0.0, n = 0.0;
-  for (const auto& c : r.cycles) {
-    const auto& rep = c.report;
-    if (!found || rep.mode != exo::strategy::Mode::kAssist || rep.cycle < conv_cycle) continue;
-    const double w = static_cast<double>(rep.n_ticks);
-    ss_track += rep.rms_track_rad * rep.rms_track_rad * w;
-    ss_force += rep.rms_force_n * rep.rms_force_n * w;
-    n += w;
-    r.max_abs_force_after_convergence_n =
-        std::max(r.max_abs_force_after_convergence_n, rep.max_abs_force_n);
-    ++r.assist_cycles;
-  }
-  if (n > 0.0) {
-    r.rms_tracking_deg = std::sqrt(ss_track / n) * kRadToDeg;
-    r.rms_force_n = std::sqrt(ss_force / n);
-  }
+  const StrategyFigures f = strategy_figures(r.learner, r.cycles, r.updates_log);
+  r.converged = f.converged;
+  r.cycles_to_converge = f.cycles_to_converge;
+  r.updates = f.updates;
+  r.assist_cycles = f.assist_cycles;
+  r.rms_tracking_deg = f.rms_tracking_deg;
+  r.rms_force_n = f.rms_force_n;
+  r.max_abs_force_after_convergence_n = f.max_abs_force_after_convergence_n;
   return r;
 }
 
@@ -249,21 +186,9 @@ std::string summary_json(const SimRunResult& r) {
     << "  \"scenario\": \"" << r.scenario << "\",\n"
     << "  \"seed\": " << r.seed << ",\n"
     << "  \"search_space\": \"" << r.search_space << "\",\n"
-    << "  \"assist_law\": \"" << r.assist_law << "\",\n"
-    << "  \"converged\": " << (r.converged ? "true" : "false") << ",\n"
-    << "  \"cycles_to_converge\": " << r.cycles_to_converge << ",\n"
-    << "  \"updates\": " << r.updates << ",\n"
-    << "  \"rms_tracking_deg\": " << r.rms_tracking_deg << ",\n"
-    << "  \"rms_force_n\": " << r.rms_force_n << ",\n"
-    << "  \"max_abs_force_after_convergence_n\": " << r.max_abs_force_after_convergence_n << ",\n"
-    << "  \"assist_cycles_after_convergence\": " << r.assist_cycles << ",\n"
-    << "  \"tracking_error_definition\": \"RMS of theta_h - theta_e (human minus exoskeleton knee "
-       "angle) over all ASSIST cycles after the first convergence\",\n"
-    << "  \"relearn_events\": " << r.learner.relearn_events << ",\n"
-    << "  \"rollouts_run\": " << r.learner.rollouts_run << ",\n"
-    << "  \"rollouts_rejected_by_screening\": " << r.learner.rollouts_rejected << ",\n"
-    << "  \"rollouts_over_force_bound\": " << r.learner.rollouts_unsafe_run << ",\n"
-    << "  \"allocations_in_loop\": " << r.allocations_in_loop << ",\n"
+    << "  \"assist_law\": \"" << r.assist_law << "\",\n";
+  write_strategy_json_fields(o, strategy_figures(r.learner, r.cycles, r.updates_log));
+  o << "  \"allocations_in_loop\": " << r.allocations_in_loop << ",\n"
     << "  \"telemetry_dropped\": " << r.telemetry_dropped << ",\n"
     << "  \"reports_dropped\": " << r.reports_dropped << ",\n"
     << "  \"replay_ticks\": " << r.replay_ticks << ",\n"

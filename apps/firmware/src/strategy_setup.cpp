@@ -1,0 +1,182 @@
+#include "exo/firmware/strategy_setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <ostream>
+#include <stdexcept>
+
+namespace exo::firmware {
+
+namespace {
+using exo::cfg::Int;
+using exo::cfg::Num;
+using exo::cfg::Str;
+constexpr Str kName{"name", "", "scenario name (output folder, reports)"};
+constexpr Str kDesc{"description", "", "what the scenario reproduces"};
+constexpr Num kDuration{"duration_s", "s", 1.0, 1.0e6, 600.0, "simulated duration"};
+constexpr Int kSeed{"seed", "-", 0, 1'000'000'000, 1, "seed of every random source"};
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+std::ofstream open_csv(const std::filesystem::path& p) {
+  std::ofstream f(p);
+  if (!f) throw std::runtime_error("cannot write " + p.string());
+  f.precision(10);
+  return f;
+}
+}  // namespace
+
+StrategyScenario load_strategy_scenario(exo::cfg::Section& root,
+                                        const std::filesystem::path& file) {
+  StrategyScenario s;
+  auto sc = root.section("scenario", true);
+  s.name = sc.get(kName);
+  s.description = sc.get(kDesc);
+  s.duration_s = sc.get(kDuration);
+  s.seed = static_cast<std::uint64_t>(sc.get(kSeed));
+  if (s.name.empty()) s.name = file.stem().string();
+  sc.finish();
+  auto pr = root.section("protocol");
+  s.protocol = exo::strategy::load_protocol(pr);
+  return s;
+}
+
+exo::strategy::LearnerConfig learner_config(const FirmwareConfig& fc,
+                                            const exo::strategy::ProtocolParams& p,
+                                            std::uint64_t seed) {
+  exo::strategy::LearnerConfig lc;
+  lc.protocol = p;
+  lc.pi2 = fc.pi2;
+  lc.cost = fc.assist.cost;
+  lc.dmp = fc.assist.dmp;
+  lc.safety = fc.assist.safety;
+  lc.seed = seed;
+  return lc;
+}
+
+std::unique_ptr<Strategy> build_strategy(const StrategyOptions& opt) {
+  auto s = std::make_unique<Strategy>();
+  s->protocol = opt.protocol;
+  // SAC needs no trajectory: the baseline assists from the first cycle, nothing is learned.
+  if (s->protocol.law == exo::strategy::AssistLaw::kSac)
+    s->protocol.space = exo::strategy::SearchSpace::kNone;
+  s->fc = load_firmware_config(opt.config_dir);
+  s->fc.assist.protocol = s->protocol;
+  s->fc.assist.omega0_rad_s = 2.0 * std::numbers::pi * s->fc.assist.afo.f0_hz;
+  s->fc.executive.quiet = opt.quiet;
+  const std::filesystem::path model_path =
+      opt.model.empty() ? opt.config_dir / "models" / "exo_model.bin" : opt.model;
+  s->model = exo::learning::load_model(model_path);
+  s->channels = std::make_unique<exo::strategy::Channels>();
+  if (opt.separate_tick_channels) s->tick_channels = std::make_unique<exo::strategy::Channels>();
+  s->telemetry = std::make_unique<TelemetryRing>();
+  s->tick = std::make_unique<exo::strategy::AssistTick>(
+      s->fc.assist, s->tick_channels ? *s->tick_channels : *s->channels);
+  s->learner = std::make_unique<exo::strategy::Learner>(
+      learner_config(s->fc, s->protocol, opt.seed), s->model, *s->channels);
+  return s;
+}
+
+StrategyFigures strategy_figures(const exo::strategy::LearnerStats& stats,
+                                 const std::vector<exo::strategy::CycleLog>& cycles,
+                                 const std::vector<exo::strategy::UpdateLog>& updates) {
+  StrategyFigures r;
+  r.learner = stats;
+  r.cycles = cycles.size();
+  // The first convergence (paper: cycles and updates until R < η), and the ASSIST cycles after
+  // it until the run ends or the learner relearns.
+  std::uint64_t conv_cycle = 0;
+  bool found = false;
+  std::uint32_t updates_at_conv = 0;
+  for (const auto& c : cycles) {
+    if (c.report.mode == exo::strategy::Mode::kAssist) {
+      conv_cycle = c.report.cycle;
+      found = true;
+      break;
+    }
+  }
+  if (found) {
+    for (const auto& u : updates) {
+      if (u.cycle < conv_cycle) updates_at_conv = u.update;
+    }
+  }
+  r.converged = found && r.learner.converged_at_cycle > 0 &&
+                (r.learner.converged || r.learner.relearn_events > 0);
+  r.cycles_to_converge = r.learner.cycles_to_converge;
+  r.updates = found ? updates_at_conv : r.learner.updates;
+  double ss_track = 0.0, ss_force = 0.0, n = 0.0;
+  for (const auto& c : cycles) {
+    const auto& rep = c.report;
+    if (!found || rep.mode != exo::strategy::Mode::kAssist || rep.cycle < conv_cycle) continue;
+    const double w = static_cast<double>(rep.n_ticks);
+    ss_track += rep.rms_track_rad * rep.rms_track_rad * w;
+    ss_force += rep.rms_force_n * rep.rms_force_n * w;
+    n += w;
+    r.max_abs_force_after_convergence_n =
+        std::max(r.max_abs_force_after_convergence_n, rep.max_abs_force_n);
+    ++r.assist_cycles;
+  }
+  if (n > 0.0) {
+    r.rms_tracking_deg = std::sqrt(ss_track / n) * kRadToDeg;
+    r.rms_force_n = std::sqrt(ss_force / n);
+  }
+  double fsum = 0.0;
+  std::size_t fn = 0;
+  for (std::size_t i = std::min<std::size_t>(5, cycles.size()); i < cycles.size(); ++i) {
+    if (!cycles[i].report.valid) continue;
+    fsum += cycles[i].report.freq_hz;
+    ++fn;
+  }
+  r.mean_freq_hz = fn > 0 ? fsum / static_cast<double>(fn) : 0.0;
+  return r;
+}
+
+void write_strategy_json_fields(std::ostream& o, const StrategyFigures& r) {
+  o << "  \"converged\": " << (r.converged ? "true" : "false") << ",\n"
+    << "  \"cycles\": " << r.cycles << ",\n"
+    << "  \"cycles_to_converge\": " << r.cycles_to_converge << ",\n"
+    << "  \"updates\": " << r.updates << ",\n"
+    << "  \"rms_tracking_deg\": " << r.rms_tracking_deg << ",\n"
+    << "  \"rms_force_n\": " << r.rms_force_n << ",\n"
+    << "  \"max_abs_force_after_convergence_n\": " << r.max_abs_force_after_convergence_n << ",\n"
+    << "  \"assist_cycles_after_convergence\": " << r.assist_cycles << ",\n"
+    << "  \"tracking_error_definition\": \"RMS of theta_h - theta_e (human minus exoskeleton knee "
+       "angle) over all ASSIST cycles after the first convergence\",\n"
+    << "  \"afo_mean_freq_hz\": " << r.mean_freq_hz << ",\n"
+    << "  \"relearn_events\": " << r.learner.relearn_events << ",\n"
+    << "  \"rollouts_run\": " << r.learner.rollouts_run << ",\n"
+    << "  \"rollouts_rejected_by_screening\": " << r.learner.rollouts_rejected << ",\n"
+    << "  \"rollouts_over_force_bound\": " << r.learner.rollouts_unsafe_run << ",\n";
+}
+
+void write_cycles_csv(const std::filesystem::path& file,
+                      const std::vector<exo::strategy::CycleLog>& cycles) {
+  auto f = open_csv(file);
+  f << "cycle [1],mode [enum],phase [enum],policy_id [1],valid [bool],cost [1],period [s],"
+       "freq [Hz],amp [rad],rms_track [rad],rms_force [N],max_abs_force [N]\n";
+  for (const auto& c : cycles) {
+    const auto& p = c.report;
+    f << p.cycle << ',' << static_cast<int>(p.mode) << ',' << static_cast<int>(c.phase) << ','
+      << p.policy_id << ',' << (p.valid ? 1 : 0) << ',' << p.cost << ',' << p.period_s << ','
+      << p.freq_hz << ',' << p.amp_rad << ',' << p.rms_track_rad << ',' << p.rms_force_n << ','
+      << p.max_abs_force_n << '\n';
+  }
+}
+
+void write_updates_csv(const std::filesystem::path& file,
+                       const std::vector<exo::strategy::UpdateLog>& updates) {
+  auto f = open_csv(file);
+  f << "update [1],cycle [1],batch_cost [1],best_cost [1]";
+  const std::size_t dim = updates.empty() ? 0 : updates.front().mean.size();
+  const std::size_t shown = std::min<std::size_t>(dim, 32);
+  for (std::size_t i = 0; i < shown; ++i) f << ",z" << i + 1 << " [1]";
+  f << '\n';
+  for (const auto& u : updates) {
+    f << u.update << ',' << u.cycle << ',' << u.batch_cost << ',' << u.best_cost;
+    for (std::size_t i = 0; i < shown; ++i) f << ',' << u.mean[i];
+    f << '\n';
+  }
+}
+
+}  // namespace exo::firmware
