@@ -16,6 +16,7 @@ JOBS="${EXO_FUZZ_JOBS:-2}"
 # The asan preset (clang, ASan+UBSan, -fsanitize=fuzzer-no-link, EXO_BUILD_FUZZ=ON) is the tree
 # ci/sanitize.sh builds the unit tests in, so in CI the libraries are compiled once for both.
 B=build/asan
+mkdir -p build
 cmake --preset asan >"$B.fuzz-configure.log" 2>&1 || { cat "$B.fuzz-configure.log"; exit 1; }
 
 mapfile -t targets < <(ninja -C "$B" -t targets all | sed -n 's/^\(fuzz_[A-Za-z0-9_]*\): .*/\1/p' |

@@ -37,6 +37,7 @@ run_preset() {
   local preset="$1"; shift
   local targets=("$@")
   local dir="build/$preset"
+  mkdir -p build
   echo "=== $preset: configure + build ${targets[*]} (-j$jobs)"
   # Warnings are the dev build's job (-Werror there); at -O0 GCC reports a few more that would
   # stop a sanitizer run before it finds anything at run time.

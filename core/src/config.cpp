@@ -1,6 +1,28 @@
 #include "exo/core/config.hpp"
 
+// toml++ 3.3.0 states its parser's preconditions as TOML_ASSERT_ASSUME: with NDEBUG they become
+// optimiser assumptions (__builtin_assume under clang), so a malformed file that breaks one is
+// undefined behaviour, and the fuzzer keeps finding such inputs (`[\x01a]`, `[[[a]]`,
+// `1979-05-27Tx07:00:00Z`, ...). This is the only translation unit that includes toml++: it is
+// compiled with the assertions on, and a failed one throws, so every such input ends as a
+// ConfigError naming the file. (The known cases are also refused earlier, with line and column,
+// by the lexer below.)
+namespace exo::cfg::detail {
+struct TomlPreconditionFailed {
+  const char* expr;
+};
+}  // namespace exo::cfg::detail
+#ifdef NDEBUG
+#define EXO_CONFIG_RESTORE_NDEBUG
+#undef NDEBUG
+#endif
+#define TOML_ASSERT(expr) \
+  ((expr) ? static_cast<void>(0) : throw ::exo::cfg::detail::TomlPreconditionFailed{#expr})
 #include <toml++/toml.h>
+#ifdef EXO_CONFIG_RESTORE_NDEBUG
+#define NDEBUG
+#undef EXO_CONFIG_RESTORE_NDEBUG
+#endif
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -47,6 +69,12 @@ void reject_unsafe_non_ascii(std::string_view t, const std::string& file) {
   };
   while (i < t.size()) {
     const char c = t[i];
+    // TOML 1.0 permits no control character but tab (and the CR of CRLF) anywhere unescaped,
+    // not even in comments or strings.
+    if ((static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') ||
+        c == '\x7f') {
+      fail(i, "control character (TOML allows only tab, CR and LF)");
+    }
     if (c == '\n') {
       ++line;
       line_start = i + 1;
@@ -79,7 +107,21 @@ void reject_unsafe_non_ascii(std::string_view t, const std::string& file) {
         } else if (c == '=') {
           expect_key = false;
         } else if (c == '[') {
-          if (!expect_key) nest.push_back('A');  // else a [table] header
+          if (!expect_key) {
+            nest.push_back('A');
+          } else {
+            // A [table] or [[array]] header. toml++ 3.3.0 assumes (TOML_ASSERT_ASSUME, i.e.
+            // __builtin_unreachable() in release builds) that the header's key starts with a
+            // bare-key character or a quote: `[\x01a]` or `[[[a]]` is undefined behaviour there
+            // (found by fuzz_config with assertions on). Refuse such headers first.
+            std::size_t k = i + 1;
+            if (k < t.size() && t[k] == '[') ++k;
+            while (k < t.size() && (t[k] == ' ' || t[k] == '\t')) ++k;
+            if (k < t.size() && !bare_key_char(t[k]) && t[k] != '"' && t[k] != '\'' &&
+                t[k] != ']') {
+              fail(k, "table header must start with a key (bare or quoted)");
+            }
+          }
         } else if (c == '{') {
           nest.push_back('T');
           expect_key = true;
@@ -377,6 +419,9 @@ Document Document::load(const std::filesystem::path& file) {
     os << file.string() << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
        << e.description();
     throw ConfigError(os.str());
+  } catch (const detail::TomlPreconditionFailed& e) {
+    throw ConfigError(file.string() + ": malformed TOML (toml++ parser precondition `" + e.expr +
+                      "` does not hold)");
   }
   return d;
 }
@@ -392,6 +437,9 @@ Document Document::parse(std::string_view text, std::string file_label) {
     os << file_label << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
        << e.description();
     throw ConfigError(os.str());
+  } catch (const detail::TomlPreconditionFailed& e) {
+    throw ConfigError(file_label + ": malformed TOML (toml++ parser precondition `" + e.expr +
+                      "` does not hold)");
   }
   return d;
 }
