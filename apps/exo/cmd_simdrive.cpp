@@ -62,7 +62,8 @@ int cmd_simdrive(int argc, char** argv) {
   std::vector<std::unique_ptr<sim::GearedJointMechanics> > mechs;
   std::vector<std::unique_ptr<sim::CanopenDriveSim> > drives;
   for (const auto& J : p.joints) {
-    // Same mechanics as `exo run --bus virtual`.
+    // The protocol test double (`exo run --bus virtual --law hold` uses the same); the
+    // plant-backed drive with a walking wearer is `exo run --bus virtual` (PlantDriveMechanics).
     sim::GearedJointParams m;
     m.gear_ratio = J.gear_ratio;
     m.gear_efficiency = J.gear_efficiency;
