@@ -12,6 +12,14 @@ struct TomlPreconditionFailed {
   const char* expr;
 };
 }  // namespace exo::cfg::detail
+// A few of those assertions sit in noexcept functions, where the throw ends in std::terminate:
+// still a defined, loud stop at start-up (configs load before the executive starts) instead of
+// undefined behaviour, so the compilers' "throw will always call terminate" is silenced here.
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wexceptions"
+#elif defined(__GNUC__)
+#pragma GCC diagnostic ignored "-Wterminate"
+#endif
 #ifdef NDEBUG
 #define EXO_CONFIG_RESTORE_NDEBUG
 #undef NDEBUG
