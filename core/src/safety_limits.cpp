@@ -140,6 +140,23 @@ constexpr Num kGrantMargin{
     "design default (2 deg): a passive exo resting at the limit must not trip on the first "
     "powered tick"};
 
+constexpr Int kStuckN{"stuck_samples_max",
+                      "ticks",
+                      0,
+                      100000,
+                      0,
+                      "consecutive bitwise-identical fresh cuff-force / IMU-angle samples while "
+                      "the joint moves that trip kImplausibleSensor (stuck-at); 0 = off",
+                      "design: a real load cell/IMU always has noise (sim: 0.05 N, 0.001 rad 1 "
+                      "sigma, no quantization); 50 ticks = 50 ms"};
+constexpr Num kStuckMotion{"stuck_motion_min_rad_s",
+                           "rad/s",
+                           0.0,
+                           10.0,
+                           0.1,
+                           "joint speed above which a repeated cuff/IMU sample counts as stuck",
+                           "design default: at rest a quantized channel may repeat"};
+
 EstopSource parse_estop(const std::string& s) {
   if (s == "frame") return EstopSource::kFrame;
   if (s == "hal") return EstopSource::kHal;
@@ -181,6 +198,9 @@ void SafetyLimits::validate() const {
   if (!finite(cuff_residual_max_n) || cuff_residual_max_n < 0.0) {
     bad("cuff_residual_max_n", "must be finite and >= 0 (0 = off)");
   }
+  if (!finite(stuck_motion_min_rad_s) || stuck_motion_min_rad_s < 0.0) {
+    bad("stuck_motion_min_rad_s", "must be finite and >= 0");
+  }
   if (!finite(grant_range_margin_rad) || grant_range_margin_rad < 0.0 ||
       !(2.0 * grant_range_margin_rad < joint_max_rad - joint_min_rad)) {
     bad("grant_range_margin_rad", "must be finite, >= 0 and leave a non-empty grant range");
@@ -207,6 +227,8 @@ SafetyLimits load_safety(exo::cfg::Section& s) {
   l.cuff_residual_max_n = s.get(kCuffTol);
   l.joint_consistency_max_rad = s.get(kJointCons);
   l.grant_range_margin_rad = s.get(kGrantMargin);
+  l.stuck_samples_max = static_cast<std::uint32_t>(s.get(kStuckN));
+  l.stuck_motion_min_rad_s = s.get(kStuckMotion);
   // Cross-field checks that the per-key ranges cannot express.
   if (!(l.joint_min_rad < l.joint_max_rad)) {
     s.fail("joint_max_rad", "must be greater than joint_min_rad");

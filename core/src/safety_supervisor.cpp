@@ -128,6 +128,7 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
   // Bookkeeping first (every tick, whatever else is wrong), so counters never skip a tick.
   bool stale_trip = false;
   bool cons_trip = false;
+  bool stuck_trip = false;
   for (std::size_t j = 0; j < n; ++j) {
     const JointState& js = f->joints[j];
     const bool js_stale =
@@ -160,6 +161,34 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
         (cs.status & status::kStale) != 0 || (cs.t_ns != 0 && cs.t_ns == cuff_t_ns_[j]);
     cuff_stale_[j] = cs_stale ? cuff_stale_[j] + 1 : 0;
     cuff_t_ns_[j] = cs.t_ns;
+    // Stuck-at: a load cell and an IMU always have noise, so a bitwise-identical fresh sample
+    // while the joint moves is implausible; N of them in a row trip. A still joint holds the
+    // count (a quantized channel may repeat at rest); any change restarts it.
+    const bool moving =
+        finite(js.velocity_rad_s) && std::fabs(js.velocity_rad_s) >= lim_.stuck_motion_min_rad_s;
+    if (!cs_stale && (cs.status & status::kInvalid) == 0 && finite(cs.force_n)) {
+      if (cs.force_n != cuff_prev_f_[j]) {
+        cuff_same_[j] = 0;
+      } else if (moving) {
+        ++cuff_same_[j];
+      }
+      cuff_prev_f_[j] = cs.force_n;
+    }
+    const HumanState& hs = f->human[j];
+    const bool hs_fresh = (hs.status & (status::kStale | status::kInvalid)) == 0 &&
+                          !(hs.t_ns != 0 && hs.t_ns == human_t_ns_[j]) && finite(hs.angle_rad);
+    human_t_ns_[j] = hs.t_ns;
+    if (hs_fresh) {
+      if (hs.angle_rad != human_prev_a_[j]) {
+        human_same_[j] = 0;
+      } else if (moving) {
+        ++human_same_[j];
+      }
+      human_prev_a_[j] = hs.angle_rad;
+    }
+    stuck_trip =
+        stuck_trip || (lim_.stuck_samples_max > 0 && (cuff_same_[j] >= lim_.stuck_samples_max ||
+                                                      human_same_[j] >= lim_.stuck_samples_max));
     stale_trip = stale_trip || joint_stale_[j] > lim_.stale_ticks_max ||
                  cuff_stale_[j] > lim_.stale_ticks_max;
     // A sample that is new to us but old (delayed frames): older than the staleness tolerance
@@ -234,7 +263,7 @@ FaultReason SafetySupervisor::check_inputs(const SafetyInputs& in) noexcept {
   // Cuff-model plausibility: the three sensors of one cuff (θe, θh, F_int) must agree with the
   // spring-damper between them. A stuck, spiking or drifting channel breaks the agreement as soon
   // as its error exceeds the tolerance, before the real force can grow past it unseen.
-  if (cons_trip) return FaultReason::kImplausibleSensor;
+  if (cons_trip || stuck_trip) return FaultReason::kImplausibleSensor;
   if (lim_.cuff_residual_max_n > 0.0) {
     constexpr std::uint32_t kNotFresh = status::kStale | status::kInvalid;
     for (std::size_t j = 0; j < n; ++j) {

@@ -46,6 +46,8 @@ TEST(SafetyConfig, ShippedFileLoadsAndStatesTheDefaults) {
   EXPECT_EQ(l.estop_source, d.estop_source);
   EXPECT_DOUBLE_EQ(l.ramp_time_s, d.ramp_time_s);
   EXPECT_DOUBLE_EQ(l.grant_range_margin_rad, d.grant_range_margin_rad);
+  EXPECT_EQ(l.stuck_samples_max, 50u);  // on in the shipped file (struct default: off)
+  EXPECT_DOUBLE_EQ(l.stuck_motion_min_rad_s, d.stuck_motion_min_rad_s);
   EXPECT_NO_THROW(l.validate());
   // Defaults in the loader (empty table) agree with the struct's.
   auto doc = exo::cfg::Document::parse("[safety]\n", "empty.toml");
@@ -65,7 +67,7 @@ TEST(SafetyConfig, ShippedFileHasEveryKey) {
                         "measured_torque_max_nm", "torque_rate_max_nm_s", "interaction_force_max_n",
                         "stale_ticks_max", "overrun_window_ticks", "overruns_max_per_window",
                         "learner_heartbeat_timeout_ticks", "estop_source", "ramp_time_s",
-                        "grant_range_margin_rad"}) {
+                        "grant_range_margin_rad", "stuck_samples_max", "stuck_motion_min_rad_s"}) {
     EXPECT_NE(text.find(std::string("\n") + k + " = "), std::string::npos) << k;
   }
 }

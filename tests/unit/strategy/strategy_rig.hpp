@@ -1,7 +1,7 @@
 // Test rig: an AssistTick fed with a scripted gait (the wearer walks at the AFO's initial
-// frequency, the exo follows exactly, the cuff is unloaded: every sensor agrees with the cuff
-// model), and the test itself in the learner's seat: it reads the report ring and writes the
-// policy ring.
+// frequency, the exo follows exactly, the cuff is unloaded up to load-cell noise: every sensor
+// agrees with the cuff model), and the test itself in the learner's seat: it reads the report ring
+// and writes the policy ring.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include "exo/firmware/firmware_config.hpp"
@@ -35,6 +36,8 @@ struct TickRig {
   std::vector<CycleReport> reports;
   double max_step_nm = 0.0;  // largest |Δτ| between two ticks at the HAL
   double prev_tau = 0.0;
+  std::mt19937_64 rng{3};
+  std::normal_distribution<double> load_cell_noise{0.0, 0.05};  // N, as the sim's (never frozen)
 
   static AssistConfig make_cfg(const exo::firmware::FirmwareConfig& fc) {
     AssistConfig c = fc.assist;
@@ -61,7 +64,7 @@ struct TickRig {
     f.joints[0].angle_rad = offset + amp * std::sin(w * t);
     f.joints[0].velocity_rad_s = amp * w * std::cos(w * t);
     f.joints[0].t_ns = t_ns;
-    f.cuffs[0].force_n = 0.0;
+    f.cuffs[0].force_n = load_cell_noise(rng);
     f.cuffs[0].t_ns = t_ns;
     f.human[0].angle_rad = f.joints[0].angle_rad;
     f.human[0].velocity_rad_s = f.joints[0].velocity_rad_s;

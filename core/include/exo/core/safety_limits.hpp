@@ -49,6 +49,13 @@ struct SafetyLimits {
   // Torque is only granted (IDLE -> ZERO_FORCE) while every joint is at least this far inside
   // [joint_min_rad, joint_max_rad]: a passive exo resting at the limit would trip it at once.
   double grant_range_margin_rad = 0.0349;  // 2°
+  // Stuck-at (frozen value) on the cuff force and the shank-IMU angle: a real load cell and IMU
+  // always have noise, so a bitwise-identical value on stuck_samples_max consecutive fresh
+  // samples while the joint moves (|θ̇e| >= stuck_motion_min_rad_s) trips kImplausibleSensor.
+  // The encoder is not checked (a still, quantized encoder repeats legitimately). 0 disables:
+  // off by default (synthetic test frames hold values), on in config/safety.toml.
+  std::uint32_t stuck_samples_max = 0;
+  double stuck_motion_min_rad_s = 0.1;
 
   // Throws std::invalid_argument naming the field; called by SafetySupervisor's constructor.
   void validate() const;

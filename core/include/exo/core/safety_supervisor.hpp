@@ -137,6 +137,13 @@ class SafetySupervisor {
   std::array<bool, kMaxJoints> joint_prev_ok_{};
   std::array<std::int64_t, kMaxJoints> joint_prev_t_ns_{};
 
+  // Stuck-at detector (cuff force, shank-IMU angle): consecutive identical fresh samples.
+  std::array<std::uint32_t, kMaxJoints> cuff_same_{};
+  std::array<double, kMaxJoints> cuff_prev_f_{};
+  std::array<std::uint32_t, kMaxJoints> human_same_{};
+  std::array<double, kMaxJoints> human_prev_a_{};
+  std::array<std::int64_t, kMaxJoints> human_t_ns_{};
+
   OverrunWindow overruns_;
 
   // Passive joint-range excursions (drive off): episodes, last tick, currently outside.
