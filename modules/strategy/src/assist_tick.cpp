@@ -232,6 +232,17 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   const double omega = kTwoPi * afo_.frequency_hz();
   const exo::primitives::DmpState d = dmp_.step(afo_.phase(), omega);
 
+  // TDE estimates the unknown dynamics from the torque applied on the previous tick. When the
+  // HAL says the drive clipped the command (kSaturated), the torque it reports is what was really
+  // applied: with the command instead, the unreachable part is integrated into the estimate and
+  // the command winds up to the torque limit (docs/safety.md, finding "saturation").
+  constexpr std::uint32_t kTorqueNotFresh = status::kStale | status::kInvalid;
+  if ((j.status & status::kSaturated) != 0 && (j.status & kTorqueNotFresh) == 0 &&
+      std::isfinite(j.torque_nm)) {
+    ctl_.set_applied(j.torque_nm);
+    ++saturated_ticks_;
+  }
+
   // 3. Low-level law. In zero-force mode the exo follows the wearer (reference = the measured
   //    human motion), so a candidate trajectory never pushes the leg while it is being scored.
   double tau = 0.0;
@@ -296,8 +307,8 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   last_tau_ = applied;
   // A cycle without the torque law (fault, safe stop, an operator's IDLE) says nothing about
   // the policy that was loaded.
-  if ((torque_started_ && !exo::core::torque_allowed(st)) ||
-      st == exo::core::SafetyState::kFault || st == exo::core::SafetyState::kSafeStop) {
+  if ((torque_started_ && !exo::core::torque_allowed(st)) || st == exo::core::SafetyState::kFault ||
+      st == exo::core::SafetyState::kSafeStop) {
     bad_cycle_ = true;
   }
   // The supervisor's learner-stall advisory (set in ZERO_FORCE only) is acted on once per stall;

@@ -71,6 +71,9 @@ class AssistTick {
   std::uint64_t learner_fallbacks() const noexcept { return learner_fallbacks_; }
   std::uint64_t learner_fallback_tick() const noexcept { return learner_fallback_tick_; }
   bool have_assist_policy() const noexcept { return have_assist_policy_; }
+  // Ticks on which the HAL reported a clipped command (kSaturated) and TDE used the measured
+  // joint torque as the applied torque.
+  std::uint64_t saturated_ticks() const noexcept { return saturated_ticks_; }
 
  private:
   void end_cycle(std::uint64_t tick) noexcept;
@@ -107,6 +110,7 @@ class AssistTick {
   std::uint64_t deferred_policies_ = 0;
   std::uint64_t dropped_refusals_ = 0;
   std::uint64_t learner_fallbacks_ = 0;
+  std::uint64_t saturated_ticks_ = 0;
   std::uint64_t learner_fallback_tick_ = 0;
   bool stall_handled_ = false;
   // The last policy that ran in ASSIST: what a stalled learner falls back to.
@@ -120,7 +124,7 @@ class AssistTick {
   double prev_dtheta_e_ = 0.0, ddtheta_e_ = 0.0;
   bool bad_cycle_ = false;
   bool torque_started_ = false;  // IDLE -> ZERO_FORCE once after start; never after a fault
-  double last_tau_ = 0.0;  // torque applied on the previous tick
+  double last_tau_ = 0.0;        // torque applied on the previous tick
   // Learner heartbeat as the supervisor sees it: it advances every tick while the learner owes
   // no cycle report, and freezes while one waits unanswered (a hung or crashed learner).
   std::uint64_t learner_heartbeat_ = 0;
