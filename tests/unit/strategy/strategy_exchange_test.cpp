@@ -41,8 +41,8 @@ TEST(StrategyIdleAuthority, APolicyNeverLeavesSafeStop) {
   TickRig r;
   to_zero_force(r);
   ASSERT_TRUE(r.at.supervisor().trip(exo::core::FaultReason::kExternal));
-  ASSERT_TRUE(r.run_until([&] { return r.at.supervisor().state() == SafetyState::kSafeStop; },
-                          100));
+  ASSERT_TRUE(
+      r.run_until([&] { return r.at.supervisor().state() == SafetyState::kSafeStop; }, 100));
   ASSERT_TRUE(r.ch->policies.try_push(r.policy(42, Mode::kAssist)));
   r.next_switch();
   r.next_switch();
@@ -111,8 +111,7 @@ TEST(StrategyLearnerStall, FallsBackToAssistWithTheLastAcceptedAssistPolicy) {
     r.step();
     ASSERT_EQ(r.at.supervisor().state(), SafetyState::kAssist) << i;
   }
-  const double slew =
-      r.cfg.protocol.slew_fraction * r.cfg.safety.torque_rate_max_nm_s * r.cfg.dt_s;
+  const double slew = r.cfg.protocol.slew_fraction * r.cfg.safety.torque_rate_max_nm_s * r.cfg.dt_s;
   EXPECT_LE(r.max_step_nm, slew + 1e-12);
   EXPECT_EQ(r.at.learner_fallbacks(), 1u) << "one reaction per stall";
 }
