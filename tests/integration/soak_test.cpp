@@ -114,8 +114,11 @@ TEST(Soak, FullStrategyForAnHourOfSimulatedTime) {
   const double growth_kib = static_cast<double>(late - warm) / 1024.0;
   // The learner's own logs grow by design (non-RT, one CycleLog per gait cycle, one UpdateLog
   // per update): from the warm-up window (≤ 0.4 of the run) to the end that is at most 0.8 of
-  // the cycles. Everything beyond that, plus 256 KiB of allocator slack, is counted as a leak.
-  const double log_kib = 0.8 * static_cast<double>(r.cycles.size()) *
+  // the cycles. A std::vector grows geometrically, so its capacity (what the RSS sees once the
+  // pages are touched) can be up to twice its size: the bound is twice the log, plus 256 KiB of
+  // allocator slack; anything beyond is counted as a leak. (With the bound at one log this test
+  // failed once on a loaded box: 2148 KiB against 1483, 940 KiB in the runs around it.)
+  const double log_kib = 2.0 * 0.8 * static_cast<double>(r.cycles.size()) *
                          static_cast<double>(sizeof(exo::strategy::CycleLog)) / 1024.0;
   std::printf(
       "soak: %.0f s simulated (%llu ticks) in %.1f s wall (%.0fx), overruns %llu, RT allocations "
