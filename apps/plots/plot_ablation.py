@@ -17,9 +17,11 @@ def main(out):
     for r in rows:
         if r["variant"] not in names:
             names.append(r["variant"])
+    # Every metric exists only for converged seeds (tracking and force are measured over the
+    # ASSIST cycles after convergence), as in ablation.md; the bar label gives n converged.
     metrics = [("cycles_to_converge", "cycles to converge", True),
-               ("rms_tracking_deg", "RMS θh−θe [deg]", False),
-               ("rms_force_n", "RMS F_int [N]", False)]
+               ("rms_tracking_deg", "RMS θh−θe [deg]", True),
+               ("rms_force_n", "RMS F_int [N]", True)]
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
     for ax, (key, label, only_conv) in zip(axes, metrics):
         means, sds = [], []
@@ -32,7 +34,10 @@ def main(out):
             sds.append(sd)
         ax.bar(range(len(names)), means, yerr=sds, capsize=3, color="tab:blue")
         ax.set_xticks(range(len(names)))
-        ax.set_xticklabels(names, rotation=30, ha="right", fontsize=8)
+        conv = [sum(1 for r in rows if r["variant"] == n and r["converged"] == "1") for n in names]
+        tot = [sum(1 for r in rows if r["variant"] == n) for n in names]
+        ax.set_xticklabels([f"{n} ({c}/{t})" for n, c, t in zip(names, conv, tot)],
+                           rotation=30, ha="right", fontsize=8)
         ax.set_title(label)
         ax.grid(True, axis="y", alpha=0.3)
     fig.tight_layout()
