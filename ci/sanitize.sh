@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Sanitizer runs of the unit tests (core, safety, control, gait, primitives, learning, hal) and
+# Sanitizer runs of the unit tests (core, safety, control, gait, primitives, learning, hal, sim,
+# strategy) and
 # of the strategy integration test (RT tick + learner thread through the executive):
 #   asan preset: ASan + UBSan (build/asan), every listed executable;
 #   tsan preset: ThreadSanitizer (build/tsan), the executables with threads only (see SKIP_TSAN).
@@ -10,11 +11,13 @@ cd "$(dirname "$0")/.."
 which="${1:-all}"
 jobs="${JOBS:-2}"
 unit=(exo_core_tests exo_safety_tests exo_control_tests exo_gait_tests exo_primitives_tests
-      exo_learning_tests exo_hal_tests)
+      exo_learning_tests exo_hal_tests exo_sim_tests exo_strategy_tests)
 integ=(exo_strategy_integration_tests)
 # Pure single-threaded computation: TSan can only report races between threads, and these
-# executables start none (control, gait, primitives, learning). They run under ASan+UBSan.
-SKIP_TSAN=(exo_control_tests exo_gait_tests exo_primitives_tests exo_learning_tests)
+# executables start none (control, gait, primitives, learning, sim, strategy units). They run
+# under ASan+UBSan.
+SKIP_TSAN=(exo_control_tests exo_gait_tests exo_primitives_tests exo_learning_tests exo_sim_tests
+           exo_strategy_tests)
 # Timing tests measure wall-clock jitter: meaningless 2-20x slower under a sanitizer.
 # The two end-to-end training tests (TrainPipeline.*, Autoencoder.LearnsA2dManifold*) take 70 s of
 # the learning suite's 128 s under ASan; the same code (MLP forward/backward, Adam, GPR fit,
