@@ -3,6 +3,8 @@
 // can-utils' log2long, and the SYNC period is measured from the log.
 #include <gtest/gtest.h>
 
+#include "shell_capture.hpp"
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -14,16 +16,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-std::string sh(const std::string& cmd, int* rc = nullptr) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int r = pclose(p);
-  if (rc) *rc = r;
-  return out;
-}
+using exo::test::sh;
 bool have_python() { return std::system("/usr/bin/python3 -c 'import json' 2>/dev/null") == 0; }
 }  // namespace
 

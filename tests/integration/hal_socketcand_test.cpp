@@ -4,8 +4,10 @@
 // the drive's TPDOs, then sends an NMT stop or an EMCY; the firmware must reach the defined fault
 // state (controlword 0x0000 "disable voltage" on the wire, the fault in summary.json).
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <unistd.h>
+#include "shell_capture.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -19,16 +21,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-std::string sh(const std::string& cmd, int* rc = nullptr) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int r = pclose(p);
-  if (rc) *rc = r;
-  return out;
-}
+using exo::test::sh;
 bool have_python_can(std::string* why) {
   if (std::system("/usr/bin/python3 -c 'import can.interfaces.socketcand' 2>/dev/null") == 0)
     return true;

@@ -6,7 +6,9 @@
 // tracking error θh − θe from the plant's ground truth (truth.csv), the virtual sensor against
 // that truth, and `exo sim` of the same scenario for comparison.
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include "shell_capture.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -19,16 +21,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-std::string sh(const std::string& cmd, int* rc = nullptr) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int r = pclose(p);
-  if (rc) *rc = r;
-  return out;
-}
+using exo::test::sh;
 bool have_numpy() {
   return std::system("/usr/bin/python3 -c 'import json, tomllib, numpy' 2>/dev/null") == 0;
 }

@@ -3,6 +3,7 @@
 #if __has_include("exo/sim/sim_hal.hpp")  // the campaign needs the sim build (EXO_BUILD_SIM)
 
 #include "exo/firmware/fault_campaign.hpp"
+#include "exo/firmware/strategy_setup.hpp"
 
 #include <algorithm>
 #include <array>
@@ -753,7 +754,7 @@ FaultRow evaluate(const KindSpec& k, CampaignState st, std::uint64_t seed, const
                              (fin == SafetyState::kZeroForce || fin == SafetyState::kAssist);
       if (r.safe_state_reached && note.empty()) {
         note = at.mode() == exo::strategy::Mode::kAssist ? "learning stopped; ASSIST kept"
-                                                          : "learning stopped; zero-force kept";
+                                                         : "learning stopped; zero-force kept";
       }
     }
     if (k.inject == Inject::kPolicyNaN || k.inject == Inject::kPolicyHuge) {
@@ -769,19 +770,6 @@ FaultRow evaluate(const KindSpec& k, CampaignState st, std::uint64_t seed, const
                !r.limit_violated && !r.nan_reached_hal && allocations == 0;
   r.note = note;
   return r;
-}
-
-exo::strategy::LearnerConfig learner_config(const FirmwareConfig& fc,
-                                            const exo::strategy::ProtocolParams& p,
-                                            std::uint64_t seed) {
-  exo::strategy::LearnerConfig lc;
-  lc.protocol = p;
-  lc.pi2 = fc.pi2;
-  lc.cost = fc.assist.cost;
-  lc.dmp = fc.assist.dmp;
-  lc.safety = fc.assist.safety;
-  lc.seed = seed;
-  return lc;
 }
 
 FirmwareConfig run_config(const Shared& sh, const exo::strategy::ProtocolParams& p) {

@@ -132,8 +132,8 @@ std::string faults_markdown(const CampaignResult& r) {
   }
   o << "\nJoint-range excursions with the drive off (the wearer moving a passive link; recorded "
        "by the supervisor, never latched): "
-    << passive_episodes << " in " << passive_rows << " runs. Learner-stall fallbacks: "
-    << fallback_rows << " runs.\n";
+    << passive_episodes << " in " << passive_rows
+    << " runs. Learner-stall fallbacks: " << fallback_rows << " runs.\n";
   std::size_t shown = 0;
   for (const auto& x : r.rows) {
     if (x.goal_met && x.note.empty()) continue;

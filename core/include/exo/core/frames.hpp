@@ -15,15 +15,15 @@ inline constexpr std::size_t kMaxJoints = 4;
 // Per-channel status bits (JointState::status, ForceState::status, SensorFrame::status).
 namespace status {
 inline constexpr std::uint32_t kOk = 0;
-inline constexpr std::uint32_t kStale = 1u << 0;        // no fresh sample this tick
-inline constexpr std::uint32_t kInvalid = 1u << 1;      // value not finite / out of sensor range
-inline constexpr std::uint32_t kDriveFault = 1u << 2;   // drive reports a fault (CiA 402 / EMCY)
+inline constexpr std::uint32_t kStale = 1u << 0;          // no fresh sample this tick
+inline constexpr std::uint32_t kInvalid = 1u << 1;        // value not finite / out of sensor range
+inline constexpr std::uint32_t kDriveFault = 1u << 2;     // drive reports a fault (CiA 402 / EMCY)
 inline constexpr std::uint32_t kDriveDisabled = 1u << 3;  // drive not in operation enabled
-inline constexpr std::uint32_t kCommTimeout = 1u << 4;  // heartbeat / PDO timeout
-inline constexpr std::uint32_t kBusOff = 1u << 5;       // CAN bus-off / error passive
-inline constexpr std::uint32_t kSaturated = 1u << 6;    // actuator at its torque limit
-inline constexpr std::uint32_t kEstop = 1u << 7;        // emergency stop input asserted
-inline constexpr std::uint32_t kOverrun = 1u << 8;      // executive missed a deadline
+inline constexpr std::uint32_t kCommTimeout = 1u << 4;    // heartbeat / PDO timeout
+inline constexpr std::uint32_t kBusOff = 1u << 5;         // CAN bus-off / error passive
+inline constexpr std::uint32_t kSaturated = 1u << 6;      // actuator at its torque limit
+inline constexpr std::uint32_t kEstop = 1u << 7;          // emergency stop input asserted
+inline constexpr std::uint32_t kOverrun = 1u << 8;        // executive missed a deadline
 // Virtual sensor: computed by the backend from other channels of the same frame (SPEX: θh from
 // θe and the cuff force), not an independent measurement. Always set together with kStale, so
 // cross-checks between channels (the supervisor's cuff residual) treat it as absent, while the
