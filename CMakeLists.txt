@@ -14,6 +14,14 @@ option(EXO_WERROR "Treat warnings as errors" OFF)
 # take 38 s instead of 6.5 s, and one of Eigen made small library TUs slower (2.4 s vs 1.9 s).
 # OFF for tools that do not understand GCC's .gch (clang-tidy with a GCC build directory).
 option(EXO_PCH "Precompile the heavy third-party headers once per target" ON)
+# Unity (jumbo) builds: CMake compiles up to 8 sources of a target as one TU, so the heavy headers
+# (GoogleTest, Eigen, CLI11, toml++) are parsed once per batch instead of once per file. Measured
+# on the 2-core CI VM in docs/ci.md. OFF for a fast edit-compile loop on one file.
+option(EXO_UNITY "Unity builds (8 sources per compiler run)" ON)
+if(EXO_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 set(EXO_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread | empty")
 
 set(CMAKE_CXX_STANDARD 20)

@@ -5,10 +5,32 @@
 #   ctest entry. TIMING marks wall-clock tests: they are labelled `timing`, and skip themselves
 #   under emulation (EXO_UNDER_EMULATION is defined when cross-compiling: qemu-user timing says
 #   nothing about the board).
+#
+# With GCC every test executable reuses one precompiled GoogleTest + Eigen header (exo_test_pch):
+# building it once instead of per executable saves ~12 s of CPU per executable. GCC accepts the
+# PCH when the flags that matter match (same exo_options, build type, -std); the test targets'
+# extra -D's (EXO_BIN, EXO_CONFIG_DIR, ...) do not appear in those headers. -Winvalid-pch makes a
+# rejected PCH a warning (an error in the -Werror dev build) instead of a silent slow build.
+# Clang refuses a PCH whose command-line macros differ, so with clang each executable keeps its own.
+if(EXO_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_library(exo_test_pch OBJECT pch_anchor.cpp)
+  target_link_libraries(exo_test_pch PRIVATE GTest::gtest Eigen3::Eigen exo_options)
+  target_precompile_headers(exo_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense>)
+  if(EXO_BUILD_BENCH)
+    add_library(exo_bench_pch OBJECT pch_anchor.cpp)
+    target_link_libraries(exo_bench_pch PRIVATE benchmark::benchmark Eigen3::Eigen exo_options)
+    target_precompile_headers(exo_bench_pch PRIVATE <benchmark/benchmark.h> <Eigen/Dense>)
+  endif()
+endif()
 function(exo_add_test name)
   cmake_parse_arguments(T "TIMING" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  exo_pch(${name} <gtest/gtest.h> <Eigen/Dense>)
+  if(TARGET exo_test_pch)
+    target_precompile_headers(${name} REUSE_FROM exo_test_pch)
+    target_compile_options(${name} PRIVATE -Winvalid-pch)
+  else()
+    exo_pch(${name} <gtest/gtest.h> <Eigen/Dense>)
+  endif()
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main exo_options)
   target_compile_definitions(${name} PRIVATE EXO_SOURCE_DIR="${EXO_SOURCE_DIR}"
                                              EXO_CONFIG_DIR="${EXO_CONFIG_DIR}")
@@ -33,7 +55,12 @@ function(exo_add_bench name)
     return()
   endif()
   add_executable(${name} ${B_SOURCES})
-  exo_pch(${name} <benchmark/benchmark.h> <Eigen/Dense>)
+  if(TARGET exo_bench_pch)
+    target_precompile_headers(${name} REUSE_FROM exo_bench_pch)
+    target_compile_options(${name} PRIVATE -Winvalid-pch)
+  else()
+    exo_pch(${name} <benchmark/benchmark.h> <Eigen/Dense>)
+  endif()
   target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark exo_options)
   target_compile_definitions(${name} PRIVATE EXO_SOURCE_DIR="${EXO_SOURCE_DIR}"
                                              EXO_CONFIG_DIR="${EXO_CONFIG_DIR}")

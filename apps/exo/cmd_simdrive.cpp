@@ -23,8 +23,8 @@
 
 namespace {
 using namespace exo;
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
+std::atomic<bool> g_simdrive_stop{false};
+void on_simdrive_signal(int) { g_simdrive_stop = true; }
 
 int cmd_simdrive(int argc, char** argv) {
   CLI::App app{"simulated CiA 402 drives on a socketcand bus (exo canhub)"};
@@ -86,8 +86,8 @@ int cmd_simdrive(int argc, char** argv) {
     }
     drives.push_back(std::make_unique<sim::CanopenDriveSim>(*buses.back(), *mechs.back(), c));
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_simdrive_signal);
+  std::signal(SIGTERM, on_simdrive_signal);
   std::signal(SIGPIPE, SIG_IGN);
   std::printf("exo simdrive: %zu drive(s) on %s:%u bus %s\n", drives.size(), ep.host.c_str(),
               ep.port, ep.channel.c_str());
@@ -102,7 +102,7 @@ int cmd_simdrive(int argc, char** argv) {
       pf[i] = {buses[i]->fd(), POLLIN, 0};
       any |= buses[i]->is_open();
     }
-    if (!any || g_stop || (limit > 0 && t.now_ns() - t0 >= limit)) break;
+    if (!any || g_simdrive_stop || (limit > 0 && t.now_ns() - t0 >= limit)) break;
     (void)::poll(pf.data(), pf.size(), 1);
     const std::int64_t now = t.now_ns();
     for (auto& d : drives) d->step(now);

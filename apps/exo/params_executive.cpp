@@ -4,7 +4,7 @@
 #include "param_registry.hpp"
 
 namespace {
-const exo::app::ParamRegistrar reg{"config/executive.toml", [](exo::cfg::Section& root) {
-                                     (void)exo::core::load_executive(root);
-                                   }};
+const exo::app::ParamRegistrar reg_executive{"config/executive.toml", [](exo::cfg::Section& root) {
+                                               (void)exo::core::load_executive(root);
+                                             }};
 }  // namespace

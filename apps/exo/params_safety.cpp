@@ -3,8 +3,8 @@
 #include "param_registry.hpp"
 
 namespace {
-const exo::app::ParamRegistrar reg{"config/safety.toml", [](exo::cfg::Section& root) {
-                                     auto s = root.section("safety");
-                                     (void)exo::core::load_safety(s);
-                                   }};
+const exo::app::ParamRegistrar reg_safety{"config/safety.toml", [](exo::cfg::Section& root) {
+                                            auto s = root.section("safety");
+                                            (void)exo::core::load_safety(s);
+                                          }};
 }  // namespace

@@ -5,7 +5,7 @@
 #include "param_registry.hpp"
 
 namespace {
-const exo::app::ParamRegistrar reg{
+const exo::app::ParamRegistrar reg_sim{
     "config/scenarios/*.toml (sim tables)",
     [](exo::cfg::Section& root) { (void)exo::sim::load_sim_scenario(root); }};
 }  // namespace

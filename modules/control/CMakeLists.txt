@@ -5,3 +5,6 @@ file(GLOB EXO_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_library(exo_control STATIC ${EXO_CONTROL_SOURCES})
 target_include_directories(exo_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(exo_control PUBLIC exo_core exo_options)
+# Not a unity build: each source keeps its config specs in an anonymous namespace under short
+# names (kDt, kTable, kTorque) that would collide in one TU; six small files, little to gain.
+set_target_properties(exo_control PROPERTIES UNITY_BUILD OFF)

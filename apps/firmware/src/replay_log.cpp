@@ -42,7 +42,7 @@ std::string hex_double(double v) {
   return buf;
 }
 
-std::string num(std::uint64_t v) { return std::to_string(v); }
+std::string u64_str(std::uint64_t v) { return std::to_string(v); }
 }  // namespace
 
 std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) noexcept {
@@ -178,15 +178,16 @@ ReplayReader::ReplayReader(const std::filesystem::path& file) : f_(std::fopen(fi
   if (std::fread(&hdr_, sizeof(hdr_), 1, f_) != 1) fail("too short for a replay log header");
   if (hdr_.magic != kReplayMagic) fail("not an exo replay log (bad magic)");
   if (hdr_.version != kReplayVersion) {
-    fail("replay log version " + num(hdr_.version) + ", this build reads " + num(kReplayVersion));
+    fail("replay log version " + u64_str(hdr_.version) + ", this build reads " +
+         u64_str(kReplayVersion));
   }
   if (hdr_.header_checksum != header_checksum(hdr_)) fail("corrupt header (checksum)");
   if (hdr_.header_size != sizeof(ReplayHeader) || hdr_.record_size != sizeof(ReplayRecord) ||
       hdr_.config_size != sizeof(exo::strategy::AssistConfig)) {
-    fail("written by a build with another record layout (header " + num(hdr_.header_size) +
-         ", record " + num(hdr_.record_size) + ", config " + num(hdr_.config_size) +
-         " bytes; this build: " + num(sizeof(ReplayHeader)) + ", " + num(sizeof(ReplayRecord)) +
-         ", " + num(sizeof(exo::strategy::AssistConfig)) + ")");
+    fail("written by a build with another record layout (header " + u64_str(hdr_.header_size) +
+         ", record " + u64_str(hdr_.record_size) + ", config " + u64_str(hdr_.config_size) +
+         " bytes; this build: " + u64_str(sizeof(ReplayHeader)) + ", " +
+         u64_str(sizeof(ReplayRecord)) + ", " + u64_str(sizeof(exo::strategy::AssistConfig)) + ")");
   }
   if (std::fread(&cfg_, sizeof(cfg_), 1, f_) != 1) fail("truncated in the configuration");
   if (fnv1a64(&cfg_, sizeof(cfg_)) != hdr_.config_checksum) fail("corrupt configuration");
@@ -205,10 +206,10 @@ bool ReplayReader::next(ReplayRecord& rec) {
   const std::size_t got = std::fread(&rec, 1, sizeof(rec), f_);
   if (got == 0 && std::feof(f_)) return false;
   if (got != sizeof(rec)) {
-    throw std::runtime_error("replay log truncated inside record " + num(n_) + " (" + num(got) +
-                             " of " + num(sizeof(rec)) + " bytes)");
+    throw std::runtime_error("replay log truncated inside record " + u64_str(n_) + " (" +
+                             u64_str(got) + " of " + u64_str(sizeof(rec)) + " bytes)");
   }
-  if (!sealed(rec)) throw std::runtime_error("replay log record " + num(n_) + " is corrupt");
+  if (!sealed(rec)) throw std::runtime_error("replay log record " + u64_str(n_) + " is corrupt");
   ++n_;
   return true;
 }
@@ -269,16 +270,16 @@ ReplayResult replay_log(const std::filesystem::path& file, const ReplayOptions& 
           started = true;
           expect_tick = t.tick;
         } else if ((t.flags & ReplayTick::kStarted) != 0) {
-          throw std::runtime_error("replay log: a second start at tick " + num(t.tick));
+          throw std::runtime_error("replay log: a second start at tick " + u64_str(t.tick));
         }
         if (t.tick != expect_tick) {
-          throw std::runtime_error("replay log: tick " + num(expect_tick) + " missing (next is " +
-                                   num(t.tick) + ")");
+          throw std::runtime_error("replay log: tick " + u64_str(expect_tick) +
+                                   " missing (next is " + u64_str(t.tick) + ")");
         }
         ++expect_tick;
         if ((t.flags & ReplayTick::kPolicyTaken) != 0) {
           if (queue.empty()) {
-            throw std::runtime_error("replay log: tick " + num(t.tick) +
+            throw std::runtime_error("replay log: tick " + u64_str(t.tick) +
                                      " took a policy that was never logged");
           }
           (void)ch->policies.try_push(queue.front());
@@ -302,22 +303,22 @@ ReplayResult replay_log(const std::filesystem::path& file, const ReplayOptions& 
         bool bad = false;
         for (std::size_t j = 0; j < kMaxJoints; ++j) {
           if (std::memcmp(&out.torque_nm[j], &t.out.torque_nm[j], sizeof(double)) != 0) {
-            note(t.tick, "torque_nm[" + num(j) + "]", hex_double(t.out.torque_nm[j]),
+            note(t.tick, "torque_nm[" + u64_str(j) + "]", hex_double(t.out.torque_nm[j]),
                  hex_double(out.torque_nm[j]));
             bad = true;
           }
         }
         if (out.mode != t.out.mode) {
-          note(t.tick, "mode", num(static_cast<std::uint32_t>(t.out.mode)),
-               num(static_cast<std::uint32_t>(out.mode)));
+          note(t.tick, "mode", u64_str(static_cast<std::uint32_t>(t.out.mode)),
+               u64_str(static_cast<std::uint32_t>(out.mode)));
           bad = true;
         }
         if (out.n_joints != t.out.n_joints) {
-          note(t.tick, "n_joints", num(t.out.n_joints), num(out.n_joints));
+          note(t.tick, "n_joints", u64_str(t.out.n_joints), u64_str(out.n_joints));
           bad = true;
         }
         if (out.tick != t.out.tick) {
-          note(t.tick, "tick", num(t.out.tick), num(out.tick));
+          note(t.tick, "tick", u64_str(t.out.tick), u64_str(out.tick));
           bad = true;
         }
         if (bad) ++res.mismatched_ticks;
@@ -327,8 +328,8 @@ ReplayResult replay_log(const std::filesystem::path& file, const ReplayOptions& 
           ++res.state_mismatches;
           if (!bad) {
             note(t.tick, "state (mode/safety/policy_id)",
-                 num(t.mode) + "/" + num(t.safety) + "/" + num(t.policy_id),
-                 num(mode) + "/" + num(safety) + "/" + num(at.policy_id()));
+                 u64_str(t.mode) + "/" + u64_str(t.safety) + "/" + u64_str(t.policy_id),
+                 u64_str(mode) + "/" + u64_str(safety) + "/" + u64_str(at.policy_id()));
           }
         }
         break;
@@ -339,22 +340,22 @@ ReplayResult replay_log(const std::filesystem::path& file, const ReplayOptions& 
         break;
       default:
         throw std::runtime_error("replay log: unknown record kind " +
-                                 num(static_cast<std::uint32_t>(rec.kind)));
+                                 u64_str(static_cast<std::uint32_t>(rec.kind)));
     }
   }
   if (!have_end) {
     throw std::runtime_error("replay log is truncated: no end record (the run did not finish)");
   }
   if (res.end.dropped > 0) {
-    throw std::runtime_error("replay log lost " + num(res.end.dropped) +
+    throw std::runtime_error("replay log lost " + u64_str(res.end.dropped) +
                              " records (recorder ring full): it cannot be replayed");
   }
   if (res.end.write_errors > 0) {
-    throw std::runtime_error("replay log had " + num(res.end.write_errors) + " write errors");
+    throw std::runtime_error("replay log had " + u64_str(res.end.write_errors) + " write errors");
   }
   if (res.end.ticks != res.ticks) {
-    throw std::runtime_error("replay log: end record says " + num(res.end.ticks) +
-                             " ticks, the file holds " + num(res.ticks));
+    throw std::runtime_error("replay log: end record says " + u64_str(res.end.ticks) +
+                             " ticks, the file holds " + u64_str(res.ticks));
   }
   return res;
 }

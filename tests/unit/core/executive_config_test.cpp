@@ -17,7 +17,7 @@ ExecutiveConfig load_text(const std::string& text) {
   return exo::core::load_executive(root);
 }
 
-std::string error_of(const std::string& text) {
+std::string exec_error_of(const std::string& text) {
   try {
     load_text(text);
   } catch (const ConfigError& e) {
@@ -51,15 +51,16 @@ TEST(ExecutiveConfig, OverridesApply) {
 }
 
 TEST(ExecutiveConfig, ErrorsNameFileLineAndKey) {
-  EXPECT_NE(error_of("[tasks.rt_control]\npriority = 120\n").find("tasks.rt_control.priority"),
+  EXPECT_NE(exec_error_of("[tasks.rt_control]\npriority = 120\n").find("tasks.rt_control.priority"),
             std::string::npos);
-  const std::string e = error_of("overrun_limit = 3\nbogus = 1\n");
+  const std::string e = exec_error_of("overrun_limit = 3\nbogus = 1\n");
   EXPECT_NE(e.find("executive.toml:2"), std::string::npos) << e;
   EXPECT_NE(e.find("bogus"), std::string::npos) << e;
-  EXPECT_NE(error_of("[tasks.rt_control]\nbudget = 1\n").find("tasks.rt_control.budget"),
+  EXPECT_NE(exec_error_of("[tasks.rt_control]\nbudget = 1\n").find("tasks.rt_control.budget"),
             std::string::npos);
-  EXPECT_NE(error_of("overrun_limit = 2000\n").find("overrun_limit"), std::string::npos);
-  EXPECT_NE(error_of("watchdog_timeout_ms = 1.0\n").find("watchdog_timeout_ms"), std::string::npos);
+  EXPECT_NE(exec_error_of("overrun_limit = 2000\n").find("overrun_limit"), std::string::npos);
+  EXPECT_NE(exec_error_of("watchdog_timeout_ms = 1.0\n").find("watchdog_timeout_ms"),
+            std::string::npos);
 }
 
 }  // namespace

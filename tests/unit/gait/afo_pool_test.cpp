@@ -15,7 +15,7 @@
 
 namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-const std::string kCsv =
+const std::string kPoolCsv =
     std::string(EXO_CONFIG_DIR) + "/demos/fukuchi2018/WBDS01_treadmill_knee_flexion.csv";
 const char* kTrials[] = {"T01", "T03", "T05", "T08"};
 
@@ -25,7 +25,7 @@ struct Replay {
   double half_p2p = 0.0;
   explicit Replay(const char* trial) {
     y = exo::core::resample_periodic(
-        exo::core::load_gait_cycle(kCsv, "knee_flexion_right_deg", trial), 1000);
+        exo::core::load_gait_cycle(kPoolCsv, "knee_flexion_right_deg", trial), 1000);
     const auto [mn, mx] = std::minmax_element(y.begin(), y.end());
     half_p2p = 0.5 * (*mx - *mn);
   }

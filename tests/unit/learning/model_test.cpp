@@ -77,6 +77,10 @@ void expect_refused(const fs::path& p, const std::string& what) {
   }
 }
 
+}  // namespace
+
+// Outside the anonymous namespace: the TEST_F classes derive from it (-Wsubobject-linkage in
+// unity builds, where this file is included into a larger TU).
 class ModelFile : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -90,8 +94,6 @@ class ModelFile : public ::testing::Test {
   fs::path dir_, path_;
   el::Model model_;
 };
-
-}  // namespace
 
 TEST(Crc32, MatchesTheStandardCheckValue) {
   const char* s = "123456789";  // CRC-32/ISO-HDLC check value
