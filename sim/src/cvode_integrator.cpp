@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "exo/core/config.hpp"
+#include "exo/sim/fixed_vector_ops.hpp"
 
 namespace exo::sim {
 
@@ -120,6 +121,8 @@ CvodeIntegrator::CvodeIntegrator(const KneePlant& plant, const IntegratorParams&
   // Fused vector kernels: CVODE then updates the Nordsieck array with one call per operation
   // instead of one per column (fewer indirect calls per step on this 4-state system).
   N_VEnableFusedOps_Serial(y, SUNTRUE);
+  // Fixed-length (4) kernels for the hottest ops (sim/include/exo/sim/fixed_vector_ops.hpp).
+  if (p_.fixed_length_kernels) fixed_ops_ = install_fixed_vector_ops(y);
   to_z(y0, t0, NV_DATA_S(y));
   const bool adams = p_.method == "adams";
   void* mem = CVodeCreate(adams ? CV_ADAMS : CV_BDF, ctx);
@@ -302,6 +305,10 @@ constexpr Num kEtaFx{"fixed_step_eta_max",
                      "CVodeSetEtaFixedStepBounds upper bound: keep h when the step could grow "
                      "by less than this",
                      "SUNDIALS default 1.5; docs/sim.md §3"};
+constexpr exo::cfg::Bool kFixedOps{
+    "fixed_length_kernels", true,
+    "length-4 N_Vector kernels in place of the generic serial ones (same arithmetic)",
+    "docs/sim.md §3 (measured: ~10 % fewer instructions per tick)"};
 constexpr Num kReinit{"reinit_threshold_nm",
                       "N·m",
                       0.0,
@@ -323,6 +330,7 @@ IntegratorParams load_integrator_params(exo::cfg::Section& s) {
   p.max_nonlin_iters = static_cast<int>(s.get(kNlIt));
   p.nonlin_conv_coef = s.get(kNlC);
   p.fixed_step_eta_max = s.get(kEtaFx);
+  p.fixed_length_kernels = s.get(kFixedOps);
   if (p.method == "bdf" && p.max_order > 5) s.fail("max_order", "must be <= 5 for bdf");
   s.finish();
   return p;

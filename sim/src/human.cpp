@@ -13,6 +13,9 @@ namespace exo::sim {
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
 constexpr double kDeg = 0.017453292519943295;
+// Pieces of the wearer's shape table (FourierShape::tabulate): 1024 × 48 bytes; at 12 harmonics
+// the Hermite error is ~1e-12 in s and ~1e-8 relative in d²s/dφ² (tests/unit/sim).
+constexpr std::size_t kShapeTablePieces = 1024;
 
 // Quintic smoothstep and its derivatives: C² blend between cycle amplitudes.
 void smoothstep5(double u, double& s, double& ds, double& dds) noexcept {
@@ -76,7 +79,51 @@ FourierShape FourierShape::fit(const std::vector<double>& samples, std::size_t h
   return f;
 }
 
+void FourierShape::tabulate(std::size_t intervals) {
+  if (intervals < 16) throw std::invalid_argument("FourierShape::tabulate: need >= 16 pieces");
+  table.clear();  // the nodes come from the series, not from an older table
+  const double h = 1.0 / static_cast<double>(intervals);
+  std::vector<std::array<double, 3>> node(intervals + 1);
+  for (std::size_t i = 0; i <= intervals; ++i) {
+    auto& v = node[i];
+    eval_series(static_cast<double>(i % intervals) * h, v[0], v[1], v[2]);
+  }
+  std::vector<std::array<double, 6>> t(intervals);
+  for (std::size_t i = 0; i < intervals; ++i) {
+    // Quintic Hermite on u ∈ [0, 1]: value, slope and curvature at both ends (in u units).
+    const double p0 = node[i][0], v0 = node[i][1] * h, k0 = node[i][2] * h * h;
+    const double p1 = node[i + 1][0], v1 = node[i + 1][1] * h, k1 = node[i + 1][2] * h * h;
+    const double dp = p1 - p0;
+    t[i] = {p0,
+            v0,
+            0.5 * k0,
+            10.0 * dp - 6.0 * v0 - 4.0 * v1 - 1.5 * k0 + 0.5 * k1,
+            -15.0 * dp + 8.0 * v0 + 7.0 * v1 + 1.5 * k0 - k1,
+            6.0 * dp - 3.0 * v0 - 3.0 * v1 - 0.5 * k0 + 0.5 * k1};
+  }
+  table = std::move(t);
+}
+
 void FourierShape::eval(double phi, double& s, double& ds, double& dds) const noexcept {
+  if (table.empty()) {
+    eval_series(phi, s, ds, dds);
+    return;
+  }
+  const std::size_t n_pieces = table.size();
+  const double x = phi * static_cast<double>(n_pieces);
+  double fi = std::floor(x);
+  if (!(fi >= 0.0)) fi = 0.0;  // φ < 0 (or NaN) clamps to the first piece
+  auto i = static_cast<std::size_t>(fi);
+  if (i >= n_pieces) i = n_pieces - 1;  // φ = 1 (or beyond) evaluates the last piece at u ≥ 1
+  const double u = x - static_cast<double>(i);
+  const auto& c = table[i];
+  const double nn = static_cast<double>(n_pieces);
+  s = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+  ds = (c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])))) * nn;
+  dds = (2.0 * c[2] + u * (6.0 * c[3] + u * (12.0 * c[4] + u * 20.0 * c[5]))) * nn * nn;
+}
+
+void FourierShape::eval_series(double phi, double& s, double& ds, double& dds) const noexcept {
   const double c1 = std::cos(kTwoPi * phi);
   const double s1 = std::sin(kTwoPi * phi);
   double cn = c1;
@@ -112,6 +159,7 @@ HumanModel::HumanModel(const HumanParams& p, const FourierShape& shape, const Sh
                        std::uint64_t seed)
     : p_(p), shape_(shape), shank_(shank), seed_(seed) {
   p_.validate();
+  if (!shape_.tabulated()) shape_.tabulate(kShapeTablePieces);
   if (p_.motion == "file") {
     center_ = p_.center_set ? p_.center_rad : shape_.center;
     nominal_ = p_.amplitude_rad > 0.0 ? p_.amplitude_rad : shape_.half_range;
@@ -132,6 +180,7 @@ double HumanModel::cycle_amplitude(std::int64_t k) const noexcept {
 }
 
 Reference HumanModel::reference(double t) const noexcept {
+  if (t == ref_t_) return ref_;
   const double f = p_.frequency_hz;
   const double cyc = f * t + p_.phase0;
   const double kf = std::floor(cyc);
@@ -160,6 +209,8 @@ Reference HumanModel::reference(double t) const noexcept {
   r.angle = center_ + amp * s;
   r.velocity = damp * s + amp * ds * f;
   r.accel = ddamp * s + 2.0 * damp * ds * f + amp * dds * f * f;
+  ref_t_ = t;
+  ref_ = r;
   return r;
 }
 

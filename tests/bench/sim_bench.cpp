@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
       ip.nonlin_conv_coef = v;
     else if (k == "fixed_step_eta_max")
       ip.fixed_step_eta_max = v;
+    else if (k == "fixed_length_kernels")
+      ip.fixed_length_kernels = v != 0.0;
     else if (k == "bdf")
       ip.method = v != 0.0 ? "bdf" : "adams";
     else {
@@ -69,37 +71,63 @@ int main(int argc, char** argv) {
   const long n = std::lround(sim_s * 1000.0);
   std::vector<double> u(static_cast<std::size_t>(n)), th_e(u.size()), th_h(u.size());
 
-  exo::core::VirtualClock clock;
-  exo::sim::SimHal hal(sc, clock, 1);
-  hal.start();
-  hal.enable();
-  exo::SensorFrame f;
-  exo::CommandFrame c;
-  c.mode = exo::CommandMode::kTorque;
-  timespec c0{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
-  const auto w0 = std::chrono::steady_clock::now();
-  for (long k = 0; k < n; ++k) {
-    clock.advance_ns(kTickNs);
-    hal.read(f);
-    const auto& t = hal.truth();
-    th_e[static_cast<std::size_t>(k)] = t.theta_e;
-    th_h[static_cast<std::size_t>(k)] = t.theta_h;
-    c.torque_nm[0] = 30.0 * (f.human[0].angle_rad - f.joints[0].angle_rad) +
-                     1.5 * (f.human[0].velocity_rad_s - f.joints[0].velocity_rad_s);
-    hal.write(c);
-    u[static_cast<std::size_t>(k)] = hal.truth().tau_cmd;
+  // One lock-step run of the sim HAL with the PD in the loop; the traces feed the RK4 check.
+  struct Run {
+    double wall = 0.0, cpu = 0.0;
+    exo::sim::IntegratorStats st;
+  };
+  auto run = [&](const exo::sim::SimScenario& scn, bool record) {
+    exo::core::VirtualClock clock;
+    exo::sim::SimHal hal(scn, clock, 1);
+    hal.start();
+    hal.enable();
+    exo::SensorFrame f;
+    exo::CommandFrame c;
+    c.mode = exo::CommandMode::kTorque;
+    timespec c0{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+    const auto w0 = std::chrono::steady_clock::now();
+    for (long k = 0; k < n; ++k) {
+      clock.advance_ns(kTickNs);
+      hal.read(f);
+      const auto i = static_cast<std::size_t>(k);
+      if (record) {
+        const auto& t = hal.truth();
+        th_e[i] = t.theta_e;
+        th_h[i] = t.theta_h;
+      }
+      c.torque_nm[0] = 30.0 * (f.human[0].angle_rad - f.joints[0].angle_rad) +
+                       1.5 * (f.human[0].velocity_rad_s - f.joints[0].velocity_rad_s);
+      hal.write(c);
+      if (record) u[i] = hal.truth().tau_cmd;
+    }
+    Run r;
+    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    timespec c1{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    r.cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) +
+            static_cast<double>(c1.tv_nsec - c0.tv_nsec) * 1e-9;
+    r.st = hal.integrator_stats();
+    return r;
+  };
+  // Same run with SUNDIALS' generic serial kernels, measured in the same process first: the
+  // ratio says what the fixed-length kernels buy on this machine, whatever its load.
+  double rtf_generic = 0.0;
+  if (sc.integrator.fixed_length_kernels) {
+    exo::sim::SimScenario generic = sc;
+    generic.integrator.fixed_length_kernels = false;
+    rtf_generic = sim_s / run(generic, false).wall;
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  timespec c1{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
-  const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) +
-                     static_cast<double>(c1.tv_nsec - c0.tv_nsec) * 1e-9;
-  const auto st = hal.integrator_stats();
+  const Run main_run = run(sc, true);
+  const double wall = main_run.wall;
+  const double cpu = main_run.cpu;
+  const auto& st = main_run.st;
 
   double max_err = -1.0;
   if (reference) {
-    const exo::sim::KneePlant& plant = hal.plant();
+    exo::core::VirtualClock ref_clock;  // a fresh HAL only for its plant (same scenario and seed)
+    const exo::sim::SimHal ref_hal(sc, ref_clock, 1);
+    const exo::sim::KneePlant& plant = ref_hal.plant();
     const exo::sim::Reference r0 = plant.human().reference(0.0);
     exo::sim::test::Rk4Reference rk(plant, {r0.angle, r0.velocity, r0.angle, r0.velocity}, 0.0);
     const double lag = sc.plant.actuator.lag_s;
@@ -127,14 +155,22 @@ int main(int argc, char** argv) {
       sim_s, wall, cpu, rtf, sim_s / cpu, static_cast<double>(st.steps) / dn,
       static_cast<double>(st.rhs_evals) / dn, st.err_test_fails, st.conv_fails, st.last_order);
   if (reference) std::printf("max |theta - RK4(10 us)| = %.3g rad over %.0f s\n", max_err, sim_s);
+  if (rtf_generic > 0.0) {
+    std::printf(
+        "generic SUNDIALS serial kernels, same run: %.0fx real time wall (fixed-length "
+        "kernels %.2fx faster)\n",
+        rtf_generic, rtf / rtf_generic);
+  }
   std::printf(
       "{\"realtime_factor\": %.1f, \"sim_s\": %.3f, \"wall_s\": %.6f, \"cpu_s\": %.6f, "
       "\"realtime_factor_cpu\": %.1f, \"us_per_tick\": %.4f, \"cpu_us_per_tick\": %.4f, "
       "\"max_err_rad\": %.3g, \"steps_per_tick\": %.4f, \"rhs_per_tick\": %.4f, "
       "\"err_test_fails\": %ld, \"method\": \"%s\", \"rtol\": %g, \"atol\": %g, "
-      "\"max_order\": %d, \"input_filter_rate_s\": %g}\n",
+      "\"max_order\": %d, \"input_filter_rate_s\": %g, \"fixed_length_kernels\": %s, "
+      "\"realtime_factor_generic_kernels\": %.1f}\n",
       rtf, sim_s, wall, cpu, sim_s / cpu, wall / dn * 1e6, cpu / dn * 1e6, max_err,
       static_cast<double>(st.steps) / dn, static_cast<double>(st.rhs_evals) / dn, st.err_test_fails,
-      ip.method.c_str(), ip.rtol, ip.atol, ip.max_order, ip.input_filter_rate_s);
+      ip.method.c_str(), ip.rtol, ip.atol, ip.max_order, ip.input_filter_rate_s,
+      ip.fixed_length_kernels ? "true" : "false", rtf_generic);
   return 0;
 }

@@ -38,6 +38,7 @@ struct IntegratorParams {
   int max_nonlin_iters = 3;          // CVodeSetMaxNonlinIters
   double nonlin_conv_coef = 0.1;     // CVodeSetNonlinConvCoef
   double fixed_step_eta_max = 1.5;   // CVodeSetEtaFixedStepBounds(0, this): keep h if eta below
+  bool fixed_length_kernels = true;  // length-4 N_Vector kernels (fixed_vector_ops.hpp)
   void validate() const;
 };
 
@@ -72,6 +73,8 @@ class CvodeIntegrator {
   double t() const noexcept { return t_; }
   const PlantState& state() const noexcept { return y_; }
   IntegratorStats stats() const noexcept;
+  // Whether the fixed-length N_Vector kernels run (params.fixed_length_kernels and length 4).
+  bool fixed_length_kernels() const noexcept { return fixed_ops_; }
 
  private:
   friend struct CvodeRhs;
@@ -94,6 +97,7 @@ class CvodeIntegrator {
   InputFilter filt_{};
   std::array<double, 2> p_at_t_{};  // p, ṗ at t_ (saves re-evaluating at set_input)
   bool transform_ = false;
+  bool fixed_ops_ = false;  // the fixed-length kernels are installed
   PlantState y_{};
   double t_ = 0.0;
   void* ctx_ = nullptr;  // SUNContext

@@ -12,7 +12,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -39,8 +41,20 @@ struct FourierShape {
   // Least-squares fit (DFT) of `harmonics` harmonics to uniform samples over one cycle
   // (samples[i] at φ = i/N, the endpoint φ = 1 excluded), then normalised.
   static FourierShape fit(const std::vector<double>& samples, std::size_t harmonics);
-  // s, ds/dφ, d²s/dφ² at φ (one sincos + rotation recurrence; noexcept, no allocation).
+  // s, ds/dφ, d²s/dφ² at φ ∈ [0, 1): from the table when tabulate() was called, else from the
+  // series (noexcept, no allocation either way).
   void eval(double phi, double& s, double& ds, double& dds) const noexcept;
+  // The series itself (one sincos + rotation recurrence): the reference for the table.
+  void eval_series(double phi, double& s, double& ds, double& dds) const noexcept;
+  // Replace the series by a C² quintic Hermite table of `intervals` pieces over one cycle,
+  // exact in s, ds, dds at the nodes (init time; allocates). The series costs ~12 harmonics ×
+  // a complex rotation plus one sincos per call, and the plant's RHS calls it ~2.3 times per
+  // tick; the table is one polynomial. With 1024 pieces the error against the series is below
+  // 1e-10 in s (tested), far under the integrator's tolerance.
+  void tabulate(std::size_t intervals);
+  bool tabulated() const noexcept { return !table.empty(); }
+  // Per piece i: s(φ_i + u/N) = Σ_{j<6} c_j u^j, u ∈ [0, 1].
+  std::vector<std::array<double, 6>> table;
 };
 
 struct HumanParams {
@@ -110,6 +124,10 @@ class HumanModel {
   mutable std::int64_t cache_k_ = INT64_MIN;
   mutable double cache_prev_ = 0.0;
   mutable double cache_cur_ = 0.0;
+  // Last reference: CVODE's corrector evaluates the RHS several times at one t, and the sim HAL
+  // asks for the truth at the tick boundary where the last step ended.
+  mutable double ref_t_ = std::numeric_limits<double>::quiet_NaN();
+  mutable Reference ref_{};
 };
 
 }  // namespace exo::sim
