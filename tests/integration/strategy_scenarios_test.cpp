@@ -36,6 +36,7 @@ void run(const Expect& e) {
 }
 }  // namespace
 
-TEST(StrategyScenarios, PaperSimulation) { run({"paper_sim.toml", 40, 2.5, 2.0}); }
+// paper_sim: 48 cycles / 9 updates, 0.80°, 0.61 N (seed 1; 10 seeds: 0.72 ± 0.15°).
+TEST(StrategyScenarios, PaperSimulation) { run({"paper_sim.toml", 20, 1.1, 0.9}); }
 TEST(StrategyScenarios, Experiment1At0p1Hz) { run({"exp1_0p1hz.toml", 60, 2.6, 2.0}); }
 TEST(StrategyScenarios, Experiment2At0p2Hz) { run({"exp2_0p2hz.toml", 60, 3.3, 2.5}); }

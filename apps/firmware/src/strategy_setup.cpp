@@ -49,6 +49,7 @@ exo::strategy::LearnerConfig learner_config(const FirmwareConfig& fc,
   lc.protocol = p;
   lc.pi2 = fc.pi2;
   lc.cost = fc.assist.cost;
+  if (p.eta > 0.0) lc.cost.eta = p.eta;  // the scenario's own η ([protocol] eta)
   lc.dmp = fc.assist.dmp;
   lc.safety = fc.assist.safety;
   lc.seed = seed;

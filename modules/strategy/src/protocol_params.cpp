@@ -57,6 +57,14 @@ constexpr Num kZfHz{"zero_force_filter_hz",
                     200.0,
                     10.0,
                     "low-pass cut-off of the measured human motion (zero-force reference)"};
+constexpr Num kEta{"eta",
+                   "1/s",
+                   0.0,
+                   100.0,
+                   0.0,
+                   "convergence threshold of this scenario: batch-mean R/T < eta (0 = [cost] eta "
+                   "of config/learning.toml)",
+                   "paper §III: R < η, value not given (per scenario: docs/strategy.md)"};
 constexpr Num kSlew{"slew_fraction",
                     "-",
                     0.05,
@@ -75,6 +83,7 @@ ProtocolParams load_protocol(exo::cfg::Section& s) {
   p.law = s.get(kLaw) == "sac" ? AssistLaw::kSac : AssistLaw::kTdeCfontsm;
   p.lock_cycles = static_cast<std::uint32_t>(s.get(kLock));
   p.max_updates = static_cast<std::uint32_t>(s.get(kMaxUpd));
+  p.eta = s.get(kEta);
   p.divergence_factor = s.get(kDivF);
   p.divergence_cycles = static_cast<std::uint32_t>(s.get(kDivCyc));
   p.feature_change_freq = s.get(kFeatF);

@@ -30,6 +30,11 @@ struct ProtocolParams {
   // Convergence is the batch-mean cycle cost R < η, with η and the weights of eq. (5) in
   // exo::learning::CostParams ([cost] of config/learning.toml).
   std::uint32_t max_updates = 80;
+  // η of this scenario, 1/s; 0 = the [cost] eta of config/learning.toml. The paper gives no value
+  // and runs each experiment on its own: the cost floor a converged policy can reach depends on
+  // how much the wearer varies (a fixed per-cycle trajectory cannot follow a new amplitude), so
+  // one η cannot serve a steady simulated wearer and a varying one (docs/strategy.md).
+  double eta = 0.0;
   // Divergence in ASSIST: R_assist > divergence_factor·η for this many consecutive cycles, or a
   // relative change of the gait features beyond these bounds -> re-extract and relearn.
   double divergence_factor = 3.0;
