@@ -9,6 +9,28 @@
 
 namespace exo::strategy {
 
+CycleSummary CycleSummary::of(const CycleReport& r) noexcept {
+  CycleSummary c;
+  c.cycle = r.cycle;
+  c.end_tick = r.end_tick;
+  c.policy_id = r.policy_id;
+  c.n_ticks = r.n_ticks;
+  c.mode = r.mode;
+  c.afo_locked = r.afo_locked;
+  c.valid = r.valid;
+  c.cost = r.cost;
+  c.period_s = r.period_s;
+  c.freq_hz = r.freq_hz;
+  c.amp_rad = r.amp_rad;
+  c.offset_rad = r.offset_rad;
+  c.min_rad = r.min_rad;
+  c.max_rad = r.max_rad;
+  c.rms_track_rad = r.rms_track_rad;
+  c.rms_force_n = r.rms_force_n;
+  c.max_abs_force_n = r.max_abs_force_n;
+  return c;
+}
+
 namespace {
 constexpr std::size_t kScreenSamples = 200;  // phases at which a decoded rollout is checked
 }
@@ -141,7 +163,7 @@ void Learner::on_report(const CycleReport& r) {
     on_refusal(r);
     return;
   }
-  cycles_.push_back({r, phase_});
+  cycles_.push_back({CycleSummary::of(r), phase_});
   switch (phase_) {
     case LearnerPhase::kExtract: {
       if (r.valid && r.afo_locked) {

@@ -46,8 +46,31 @@ struct UpdateLog {
   std::vector<double> mean;  // search-space mean after the update (latent for AE/PCA)
 };
 
+// What the learner keeps of each cycle report for the logs and the run summary: the report
+// without its per-bin costs (kMaxCostBins doubles, only the batch in progress needs them), so
+// the log grows by ~0.1 KiB per gait cycle instead of ~2 KiB (a 24 h soak: ~2 MiB, was 50 MiB).
+struct CycleSummary {
+  std::uint64_t cycle = 0;
+  std::uint64_t end_tick = 0;
+  std::uint32_t policy_id = 0;
+  std::uint32_t n_ticks = 0;
+  Mode mode = Mode::kTransparent;
+  bool afo_locked = false;
+  bool valid = false;
+  double cost = 0.0;
+  double period_s = 0.0;
+  double freq_hz = 0.0;
+  double amp_rad = 0.0;
+  double offset_rad = 0.0;
+  double min_rad = 0.0, max_rad = 0.0;
+  double rms_track_rad = 0.0;
+  double rms_force_n = 0.0;
+  double max_abs_force_n = 0.0;
+  static CycleSummary of(const CycleReport& r) noexcept;
+};
+
 struct CycleLog {
-  CycleReport report;
+  CycleSummary report;
   LearnerPhase phase = LearnerPhase::kExtract;
 };
 
