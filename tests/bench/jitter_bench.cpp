@@ -36,11 +36,12 @@ struct SliceResult {
 };
 
 SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, double watchdog_ms,
-                     JitterStats& acc) {
+                     int cpu, JitterStats& acc) {
   ExecutiveConfig cfg;
   cfg.watchdog_timeout_ns = static_cast<std::int64_t>(watchdog_ms * 1e6);
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].priority = prio;
-  cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].cpu = -1;  // cyclictest -t1 is unpinned
+  // Unpinned by default, like cyclictest -t1; --cpu pins both sides to the same CPU.
+  cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].cpu = cpu;
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].rate_hz =
       1e9 / static_cast<double>(interval_ns);
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].budget_us = 0;
@@ -56,10 +57,11 @@ SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, do
 // Parses `cyclictest -h<N> -q -t1` output: "<us> <count>" rows, then "# Max Latencies: <us>",
 // "# Min Latencies: <us>", "# Histogram Overflows: <n>".
 SliceResult run_cyclictest(const std::string& exe, std::uint64_t loops, int prio,
-                           std::int64_t interval_ns, JitterStats& acc) {
+                           std::int64_t interval_ns, int cpu, JitterStats& acc) {
   const std::string cmd = exe + " -p" + std::to_string(prio) + " -m -i" +
                           std::to_string(interval_ns / 1000) + " -l" + std::to_string(loops) +
-                          " -h20000 -q -t1 --policy=fifo 2>/dev/null";
+                          " -h20000 -q -t1 --policy=fifo" +
+                          (cpu >= 0 ? " -a" + std::to_string(cpu) : std::string()) + " 2>/dev/null";
   std::FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return {};
   JitterStats slice;
@@ -127,6 +129,7 @@ int main(int argc, char** argv) {
   int interval_us = 1000;
   std::string exe = "cyclictest";
   double watchdog_ms = 200.0;
+  int cpu = -1;
   app.add_option("--seconds", seconds, "total measuring time (half ours, half cyclictest)")
       ->check(CLI::Range(1.0, 36000.0));
   app.add_option("--slices", slices,
@@ -136,6 +139,9 @@ int main(int argc, char** argv) {
   app.add_option("--cyclictest", exe, "cyclictest executable");
   app.add_option("--watchdog-ms", watchdog_ms, "executive watchdog timeout, 0 = no watchdog thread")
       ->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--cpu", cpu,
+                 "pin both (our RT task; cyclictest -a) to this CPU; -1 = unpinned (default)")
+      ->check(CLI::Range(-1, 1023));
   CLI11_PARSE(app, argc, argv);
   if (slices <= 0) slices = std::max(10, static_cast<int>(2 * seconds));
   if (slices % 2 != 0) ++slices;
@@ -146,8 +152,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "exo_bench_jitter: %s not found (install rt-tests)\n", exe.c_str());
     return 2;
   }
-  std::printf("# %d slices of %llu loops at %d us, SCHED_FIFO %d; ours and cyclictest alternate\n",
-              slices, static_cast<unsigned long long>(loops), interval_us, prio);
+  std::printf(
+      "# %d slices of %llu loops at %d us, SCHED_FIFO %d, %s; ours and cyclictest alternate\n",
+      slices, static_cast<unsigned long long>(loops), interval_us, prio,
+      cpu >= 0 ? ("both on CPU " + std::to_string(cpu)).c_str() : "unpinned");
 
   JitterStats ours, cyc;
   std::uint64_t ours_over = 0, cyc_over = 0;
@@ -155,8 +163,8 @@ int main(int argc, char** argv) {
     // Alternate which one goes first in each pair, so neither always follows the other.
     const bool ours_turn = ((s / 2) % 2 == 0) ? (s % 2 == 0) : (s % 2 == 1);
     JitterStats slice;
-    SliceResult r = ours_turn ? run_ours(loops, prio, interval_ns, watchdog_ms, slice)
-                              : run_cyclictest(exe, loops, prio, interval_ns, slice);
+    SliceResult r = ours_turn ? run_ours(loops, prio, interval_ns, watchdog_ms, cpu, slice)
+                              : run_cyclictest(exe, loops, prio, interval_ns, cpu, slice);
     if (!r.ok) {
       std::fprintf(stderr, "exo_bench_jitter: %s slice failed\n",
                    ours_turn ? "executive" : exe.c_str());
