@@ -45,6 +45,7 @@
 #include "exo/hal/socketcand_bus.hpp"
 #include "exo/hal/spex_hal.hpp"
 #if EXO_HAVE_SIM
+#include "bench_joint.hpp"
 #include "exo/sim/canopen_drive.hpp"
 #include "exo/sim/plant_drive_mechanics.hpp"
 #include "exo/sim/scenario.hpp"
@@ -328,23 +329,9 @@ int cmd_run(int argc, char** argv) {
           return 2;
         }
       } else {
-        // Bring-up bench: the drive and link, gravity and a soft cuff to a resting shank.
-        sim::GearedJointParams m;
-        m.gear_ratio = J.gear_ratio;
-        m.gear_efficiency = J.gear_efficiency;
-        m.angle0_rad = 0.5 * (J.angle_min_rad + J.angle_max_rad);
-        m.gravity_nm = 2.0;
-        m.cuff_k_nm_per_rad = 5.0;
-        m.force_n_per_mv = J.force_n_per_mv;
-        m.force_offset_mv = J.force_offset_mv;
-        mechs.push_back(std::make_unique<sim::GearedJointMechanics>(m));
+        mechs.push_back(std::make_unique<sim::GearedJointMechanics>(app::bench_joint(J)));
       }
-      sim::CanopenDriveConfig c;
-      c.node_id = J.node_id;
-      c.od = p.od;
-      c.counts_per_rev = J.counts_per_rev;
-      c.velocity_unit_rpm = J.velocity_unit_rpm;
-      world->add_drive(*mechs.back(), c);
+      world->add_drive(*mechs.back(), app::drive_config(p, J));
     }
     bus = &world->net().attach("master");
     time = world.get();

@@ -18,6 +18,7 @@
 #if EXO_HAVE_SIM
 #include <poll.h>
 
+#include "bench_joint.hpp"
 #include "exo/sim/canopen_drive.hpp"
 #endif
 
@@ -64,20 +65,8 @@ int cmd_simdrive(int argc, char** argv) {
   for (const auto& J : p.joints) {
     // The protocol test double (`exo run --bus virtual --law hold` uses the same); the
     // plant-backed drive with a walking wearer is `exo run --bus virtual` (PlantDriveMechanics).
-    sim::GearedJointParams m;
-    m.gear_ratio = J.gear_ratio;
-    m.gear_efficiency = J.gear_efficiency;
-    m.angle0_rad = 0.5 * (J.angle_min_rad + J.angle_max_rad);
-    m.gravity_nm = 2.0;
-    m.cuff_k_nm_per_rad = 5.0;
-    m.force_n_per_mv = J.force_n_per_mv;
-    m.force_offset_mv = J.force_offset_mv;
-    mechs.push_back(std::make_unique<sim::GearedJointMechanics>(m));
-    sim::CanopenDriveConfig c;
-    c.node_id = J.node_id;
-    c.od = p.od;
-    c.counts_per_rev = J.counts_per_rev;
-    c.velocity_unit_rpm = J.velocity_unit_rpm;
+    mechs.push_back(std::make_unique<sim::GearedJointMechanics>(app::bench_joint(J)));
+    const sim::CanopenDriveConfig c = app::drive_config(p, J);
     buses.push_back(std::make_unique<hal::SocketcandBus>());
     if (!buses.back()->open(ep)) {
       std::fprintf(stderr, "exo simdrive: node %d: %s\n", int(J.node_id),

@@ -44,7 +44,7 @@ PlantDriveMechanics::PlantDriveMechanics(const SimScenario& sc, const PlantDrive
   integ_ = std::make_unique<CvodeIntegrator>(plant_, sc_.integrator, y0, 0.0);
   input_ = TickInput{0.0, 0.0, 0.0, sc_.plant.actuator.lag_s};
   integ_->set_input(input_);
-  update_truth();
+  truth_ = plant_truth(plant_, *integ_, input_);
   force_meas_n_ = truth_.f_int;
 }
 
@@ -71,7 +71,7 @@ void PlantDriveMechanics::advance(double dt_s) noexcept {
     reinit_pending_ = false;
   }
   if (!integ_->advance_to(integ_->t() + dt_s)) failed_ = true;  // state held at the last good t
-  update_truth();
+  truth_ = plant_truth(plant_, *integ_, input_);
   // The load cell: the same sensor model (offset + seeded noise) as SimHal's cuff channel.
   const Truth x{truth_.theta_e, truth_.omega_e, truth_.theta_h,
                 truth_.omega_h, truth_.tau_m,   truth_.f_int};
@@ -88,24 +88,6 @@ void PlantDriveMechanics::reserve_truth_log(std::size_t capacity, double every_s
   log_.reserve(capacity);
   log_every_s_ = every_s;
   next_log_s_ = integ_->t();
-}
-
-void PlantDriveMechanics::update_truth() noexcept {
-  const PlantState& y = integ_->state();
-  const double t = integ_->t();
-  truth_.t_s = t;
-  truth_.theta_e = y[0];
-  truth_.omega_e = y[1];
-  truth_.theta_h = y[2];
-  truth_.omega_h = y[3];
-  truth_.tau_m = input_.motor_torque(t);
-  truth_.tau_cmd = input_.tau_cmd;
-  truth_.f_int = plant_.interaction_force(y.data());
-  const HumanModel& h = plant_.human();
-  truth_.theta_ref = h.reference(t).angle;
-  truth_.cycle = h.cycle_index(t);
-  truth_.cycle_amplitude = h.cycle_amplitude(truth_.cycle);
-  truth_.frequency_hz = h.frequency_hz();
 }
 
 double PlantDriveMechanics::motor_position_rad() const noexcept {

@@ -39,25 +39,29 @@ bool SimHal::start() {
   enabled_ = false;
   failed_ = false;
   started_ = true;
-  update_truth(0.0);
+  truth_ = plant_truth(plant_, *integ_, input_);
   return true;
 }
 
-void SimHal::update_truth(double t) noexcept {
-  const PlantState& y = integ_->state();
-  truth_.t_s = t;
-  truth_.theta_e = y[0];
-  truth_.omega_e = y[1];
-  truth_.theta_h = y[2];
-  truth_.omega_h = y[3];
-  truth_.tau_m = input_.motor_torque(t);
-  truth_.tau_cmd = input_.tau_cmd;
-  truth_.f_int = plant_.interaction_force(y.data());
-  const HumanModel& h = plant_.human();
-  truth_.theta_ref = h.reference(t).angle;
-  truth_.cycle = h.cycle_index(t);
-  truth_.cycle_amplitude = h.cycle_amplitude(truth_.cycle);
-  truth_.frequency_hz = h.frequency_hz();
+PlantTruth plant_truth(const KneePlant& plant, const CvodeIntegrator& integ,
+                       const TickInput& in) noexcept {
+  const PlantState& y = integ.state();
+  const double t = integ.t();
+  PlantTruth r;
+  r.t_s = t;
+  r.theta_e = y[0];
+  r.omega_e = y[1];
+  r.theta_h = y[2];
+  r.omega_h = y[3];
+  r.tau_m = in.motor_torque(t);
+  r.tau_cmd = in.tau_cmd;
+  r.f_int = plant.interaction_force(y.data());
+  const HumanModel& h = plant.human();
+  r.theta_ref = h.reference(t).angle;
+  r.cycle = h.cycle_index(t);
+  r.cycle_amplitude = h.cycle_amplitude(r.cycle);
+  r.frequency_hz = h.frequency_hz();
+  return r;
 }
 
 HalStatus SimHal::read(SensorFrame& frame) noexcept {
@@ -75,7 +79,7 @@ HalStatus SimHal::read(SensorFrame& frame) noexcept {
       error_ = "CVODE failed";  // set once; no allocation on later ticks (SSO-sized)
     }
   }
-  update_truth(integ_->t());
+  truth_ = plant_truth(plant_, *integ_, input_);
 
   Truth x{truth_.theta_e, truth_.omega_e, truth_.theta_h,
           truth_.omega_h, truth_.tau_m,   truth_.f_int};

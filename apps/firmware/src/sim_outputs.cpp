@@ -8,6 +8,7 @@
 #include <string>
 
 #include "exo/firmware/sim_run.hpp"
+#include "exo/firmware/strategy_setup.hpp"
 
 namespace exo::firmware {
 
@@ -44,31 +45,9 @@ std::ofstream open(const std::filesystem::path& p) {
 
 void write_sim_outputs(const SimRunOptions& opt, const SimRunResult& r) {
   if (opt.out.empty()) return;
-  {
-    auto f = open(opt.out / "cycles.csv");
-    f << "cycle [1],mode [enum],phase [enum],policy_id [1],valid [bool],cost [1],period [s],"
-         "freq [Hz],amp [rad],rms_track [rad],rms_force [N],max_abs_force [N]\n";
-    for (const auto& c : r.cycles) {
-      const auto& p = c.report;
-      f << p.cycle << ',' << static_cast<int>(p.mode) << ',' << static_cast<int>(c.phase) << ','
-        << p.policy_id << ',' << (p.valid ? 1 : 0) << ',' << p.cost << ',' << p.period_s << ','
-        << p.freq_hz << ',' << p.amp_rad << ',' << p.rms_track_rad << ',' << p.rms_force_n << ','
-        << p.max_abs_force_n << '\n';
-    }
-  }
-  {
-    auto f = open(opt.out / "updates.csv");
-    f << "update [1],cycle [1],batch_cost [1],best_cost [1]";
-    const std::size_t dim = r.updates_log.empty() ? 0 : r.updates_log.front().mean.size();
-    const std::size_t shown = std::min<std::size_t>(dim, 32);
-    for (std::size_t i = 0; i < shown; ++i) f << ",z" << i + 1 << " [1]";
-    f << '\n';
-    for (const auto& u : r.updates_log) {
-      f << u.update << ',' << u.cycle << ',' << u.batch_cost << ',' << u.best_cost;
-      for (std::size_t i = 0; i < shown; ++i) f << ',' << u.mean[i];
-      f << '\n';
-    }
-  }
+  // The same writers as `exo run` (strategy_setup): one format for both commands' logs.
+  write_cycles_csv(opt.out / "cycles.csv", r.cycles);
+  write_updates_csv(opt.out / "updates.csv", r.updates_log);
   {
     auto f = open(opt.out / "summary.json");
     f << summary_json(r);

@@ -68,8 +68,6 @@ class PlantDriveMechanics final : public DriveMechanics {
   const std::vector<PlantTruthSample>& truth_log() const noexcept { return log_; }
 
  private:
-  void update_truth() noexcept;
-
   SimScenario sc_;
   PlantDriveParams d_;
   KneePlant plant_;

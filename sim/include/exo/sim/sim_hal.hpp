@@ -35,6 +35,11 @@ struct PlantTruth {
   double frequency_hz = 0.0;
 };
 
+// The truth of a plant integrated to integ.t() under input `in`: the one definition both
+// plant-backed backends (SimHal, PlantDriveMechanics behind the simulated CiA 402 drive) report.
+PlantTruth plant_truth(const KneePlant& plant, const CvodeIntegrator& integ,
+                       const TickInput& in) noexcept;
+
 class SimHal final : public exo::hal::Hal {
  public:
   // `seed` (the scenario's [scenario].seed) derives the human's amplitude stream and the sensor
@@ -61,7 +66,6 @@ class SimHal final : public exo::hal::Hal {
   std::uint64_t ticks() const noexcept { return reads_; }
 
  private:
-  void update_truth(double t) noexcept;
   const exo::core::Clock& clock_;
   SimScenario sc_;
   KneePlant plant_;
