@@ -2,7 +2,8 @@
 //
 // In one run, alternate slices of (a) our Executive at 1 kHz on the monotonic clock, SCHED_FIFO
 // 80, mlockall, /dev/cpu_dma_latency 0, an empty tick, and (b) `cyclictest -p80 -m -i1000 -l<n>
-// -h20000 -q -t1 --policy=fifo` with the same interval, priority and per-slice sample count. Host
+// -h20000 -q -t1 --policy=fifo -a<cpu>` with the same interval, priority, CPU (--cpu, default 1)
+// and per-slice sample count. Host
 // noise (the VM being paused, other tenants) then falls on both alike. Both distributions are
 // the same 1 µs-bin wake-up latency histogram (cyclictest's own, parsed), summarised with the
 // same nearest-rank percentiles. The last line of stdout is one JSON object:
@@ -11,13 +12,29 @@
 // overruns: ours = the executive's overrun count (tick ended after the next deadline);
 // cyclictest = samples whose latency was >= one interval (a whole period missed), from its
 // histogram.
+//
+// Controls (diagnostics of the bench itself; they replace what runs in the slots of "ours"):
+//   --aa            cyclictest in both slots: the ratio measures the bench's own bias (~1.0);
+//   --bare          a bare clock_nanosleep loop on a fresh thread of this process;
+//   --bare-process  the same loop in a forked single-threaded child;
+//   --vs-bare       ours against the bare thread loop (in the slots of cyclictest).
+// If ours matches --bare, the executive's code adds nothing over the plain system calls; what is
+// left against cyclictest then belongs to the process the loop runs in (docs/executive.md).
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 #include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "exo/core/executive.hpp"
 #include "exo/core/jitter_stats.hpp"
@@ -26,13 +43,29 @@
 namespace {
 using namespace exo::core;
 
+// The tick does nothing but note which CPU it ran on (sched_getcpu is a vDSO/rseq read, ~10 ns),
+// so each slice can report where the RT thread was placed.
 struct Empty final : RtTask {
-  void tick(const TickContext&) noexcept override {}
+  static constexpr int kCpus = 64;
+  std::uint64_t on_cpu[kCpus] = {};
+  void tick(const TickContext&) noexcept override {
+    const int c = sched_getcpu();
+    if (c >= 0 && c < kCpus) ++on_cpu[c];
+  }
+  std::string placement() const {
+    std::string s;
+    for (int c = 0; c < kCpus; ++c) {
+      if (on_cpu[c] == 0) continue;
+      s += (s.empty() ? "cpu" : ",cpu") + std::to_string(c) + ":" + std::to_string(on_cpu[c]);
+    }
+    return s;
+  }
 };
 
 struct SliceResult {
   bool ok = false;
   std::uint64_t overruns = 0;
+  std::string placement;  // ours: ticks per CPU
 };
 
 SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, double watchdog_ms,
@@ -40,7 +73,7 @@ SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, do
   ExecutiveConfig cfg;
   cfg.watchdog_timeout_ns = static_cast<std::int64_t>(watchdog_ms * 1e6);
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].priority = prio;
-  // Unpinned by default, like cyclictest -t1; --cpu pins both sides to the same CPU.
+  // --cpu pins both sides to the same CPU (default 1); -1 leaves ours unpinned.
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].cpu = cpu;
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].rate_hz =
       1e9 / static_cast<double>(interval_ns);
@@ -51,7 +84,80 @@ SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, do
   Empty t;
   const RunReport rep = ex.run(t, nullptr, loops);
   acc.merge(rep.latency);
-  return SliceResult{true, rep.overruns};
+  return SliceResult{true, rep.overruns, t.placement()};
+}
+
+// The control for the executive: the same wake-up loop written bare (clock_nanosleep at an
+// absolute deadline, clock_gettime, one histogram record), on a fresh thread with the same RT
+// setup. If it shows what ours shows, the executive's code is not what adds latency.
+SliceResult run_bare(std::uint64_t loops, int prio, std::int64_t interval_ns, int cpu,
+                     JitterStats& acc) {
+  JitterStats slice;
+  std::thread th([&] {
+    RtSetupRequest req;
+    req.priority = prio;
+    req.cpu = cpu;
+    RtSetup setup(req);
+    MonotonicClock clock;
+    std::int64_t next = clock.now_ns() + interval_ns;
+    for (std::uint64_t i = 0; i < loops; ++i) {
+      timespec ts{};
+      ts.tv_sec = static_cast<time_t>(next / 1'000'000'000);
+      ts.tv_nsec = static_cast<long>(next % 1'000'000'000);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      }
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      slice.record(static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec - next);
+      next += interval_ns;
+    }
+  });
+  th.join();
+  acc.merge(slice);
+  return SliceResult{true, slice.count_at_least_us(static_cast<std::uint64_t>(interval_ns / 1000)),
+                     "bare"};
+}
+
+// The same bare loop in a forked, single-threaded child process (as cyclictest's measuring
+// thread is in its own process); latencies come back through a shared mapping.
+SliceResult run_bare_process(std::uint64_t loops, int prio, std::int64_t interval_ns, int cpu,
+                             JitterStats& acc) {
+  const std::size_t bytes = loops * sizeof(std::int64_t);
+  void* mem = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (mem == MAP_FAILED) return {};
+  auto* lat = static_cast<std::int64_t*>(mem);
+  const pid_t pid = fork();
+  if (pid < 0) return {};
+  if (pid == 0) {
+    RtSetupRequest req;
+    req.priority = prio;
+    req.cpu = cpu;
+    RtSetup setup(req);
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    std::int64_t next =
+        static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec + interval_ns;
+    for (std::uint64_t i = 0; i < loops; ++i) {
+      timespec ts{};
+      ts.tv_sec = static_cast<time_t>(next / 1'000'000'000);
+      ts.tv_nsec = static_cast<long>(next % 1'000'000'000);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      }
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      lat[i] = static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec - next;
+      next += interval_ns;
+    }
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  JitterStats slice;
+  for (std::uint64_t i = 0; i < loops; ++i) slice.record(lat[i]);
+  munmap(mem, bytes);
+  acc.merge(slice);
+  return SliceResult{WIFEXITED(status) && WEXITSTATUS(status) == 0,
+                     slice.count_at_least_us(static_cast<std::uint64_t>(interval_ns / 1000)),
+                     "bare-process"};
 }
 
 // Parses `cyclictest -h<N> -q -t1` output: "<us> <count>" rows, then "# Max Latencies: <us>",
@@ -93,6 +199,13 @@ SliceResult run_cyclictest(const std::string& exe, std::uint64_t loops, int prio
   return r;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 std::string dist_json(const JitterStats& s, std::uint64_t overruns) {
   return "{" + s.json_fields() + ",\"overruns\":" + std::to_string(overruns) + "}";
 }
@@ -129,7 +242,15 @@ int main(int argc, char** argv) {
   int interval_us = 1000;
   std::string exe = "cyclictest";
   double watchdog_ms = 200.0;
-  int cpu = -1;
+  // cyclictest pins its measuring thread even without -a (rt-tests 2.x: thread i to the i-th CPU
+  // of its mask; strace shows sched_setaffinity(tid, [0]) for -t1), so an unpinned RT thread of
+  // ours would be compared with a pinned one. Both are pinned to the same CPU by default: the
+  // rt_control CPU of config/executive.toml (CPU 0 on a one-CPU machine).
+  int cpu = sysconf(_SC_NPROCESSORS_ONLN) > 1 ? 1 : 0;
+  bool aa = false;
+  bool bare = false;
+  bool bare_process = false;
+  bool vs_bare = false;
   app.add_option("--seconds", seconds, "total measuring time (half ours, half cyclictest)")
       ->check(CLI::Range(1.0, 36000.0));
   app.add_option("--slices", slices,
@@ -139,9 +260,19 @@ int main(int argc, char** argv) {
   app.add_option("--cyclictest", exe, "cyclictest executable");
   app.add_option("--watchdog-ms", watchdog_ms, "executive watchdog timeout, 0 = no watchdog thread")
       ->check(CLI::Range(0.0, 10000.0));
-  app.add_option("--cpu", cpu,
-                 "pin both (our RT task; cyclictest -a) to this CPU; -1 = unpinned (default)")
+  app.add_option(
+         "--cpu", cpu,
+         "pin both (our RT task; cyclictest -a) to this CPU (default 1, as config/executive.toml); "
+         "-1 = ours unpinned, cyclictest pins itself to CPU 0")
       ->check(CLI::Range(-1, 1023));
+  app.add_flag("--aa", aa,
+               "A/A control: cyclictest in both slots, so the ratio shows the bench's own bias");
+  app.add_flag("--bare", bare,
+               "control: a bare clock_nanosleep loop on a fresh thread in the slots of ours");
+  app.add_flag("--bare-process", bare_process,
+               "control: the bare loop in a forked single-threaded child in the slots of ours");
+  app.add_flag("--vs-bare", vs_bare,
+               "control: the bare thread loop instead of cyclictest as the reference");
   CLI11_PARSE(app, argc, argv);
   if (slices <= 0) slices = std::max(10, static_cast<int>(2 * seconds));
   if (slices % 2 != 0) ++slices;
@@ -153,27 +284,41 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf(
-      "# %d slices of %llu loops at %d us, SCHED_FIFO %d, %s; ours and cyclictest alternate\n",
+      "# %d slices of %llu loops at %d us, SCHED_FIFO %d, %s; %s and cyclictest alternate\n",
       slices, static_cast<unsigned long long>(loops), interval_us, prio,
-      cpu >= 0 ? ("both on CPU " + std::to_string(cpu)).c_str() : "unpinned");
+      cpu >= 0 ? ("both on CPU " + std::to_string(cpu)).c_str() : "unpinned",
+      aa ? "cyclictest (--aa: in the slots of ours)" : "ours");
 
   JitterStats ours, cyc;
   std::uint64_t ours_over = 0, cyc_over = 0;
+  // Per pair of adjacent slices (one of each): p50 and p99 ratios. A host pause of a few ms that
+  // lands in one slice moves the pooled p99 of that side; the median over pairs is robust to it.
+  std::vector<double> pair_p50, pair_p99;
+  JitterSummary pair_ours{}, pair_cyc{};
   for (int s = 0; s < slices; ++s) {
     // Alternate which one goes first in each pair, so neither always follows the other.
     const bool ours_turn = ((s / 2) % 2 == 0) ? (s % 2 == 0) : (s % 2 == 1);
     JitterStats slice;
-    SliceResult r = ours_turn ? run_ours(loops, prio, interval_ns, watchdog_ms, cpu, slice)
-                              : run_cyclictest(exe, loops, prio, interval_ns, cpu, slice);
+    SliceResult r = !ours_turn && vs_bare ? run_bare(loops, prio, interval_ns, cpu, slice)
+                    : !ours_turn || aa ? run_cyclictest(exe, loops, prio, interval_ns, cpu, slice)
+                    : bare_process     ? run_bare_process(loops, prio, interval_ns, cpu, slice)
+                    : bare             ? run_bare(loops, prio, interval_ns, cpu, slice)
+                           : run_ours(loops, prio, interval_ns, watchdog_ms, cpu, slice);
     if (!r.ok) {
       std::fprintf(stderr, "exo_bench_jitter: %s slice failed\n",
                    ours_turn ? "executive" : exe.c_str());
       return 1;
     }
     (ours_turn ? ours : cyc).merge(slice);
+    (ours_turn ? pair_ours : pair_cyc) = slice.summary();
+    if (s % 2 == 1 && pair_cyc.p50_us > 0 && pair_cyc.p99_us > 0) {
+      pair_p50.push_back(pair_ours.p50_us / pair_cyc.p50_us);
+      pair_p99.push_back(pair_ours.p99_us / pair_cyc.p99_us);
+    }
     (ours_turn ? ours_over : cyc_over) += r.overruns;
-    std::printf("slice %2d %-10s %s  overruns %llu\n", s, ours_turn ? "ours" : "cyclictest",
-                slice.line().c_str(), static_cast<unsigned long long>(r.overruns));
+    std::printf("slice %2d %-10s %s  overruns %llu  %s\n", s, ours_turn ? "ours" : "cyclictest",
+                slice.line().c_str(), static_cast<unsigned long long>(r.overruns),
+                r.placement.c_str());
     std::fflush(stdout);
   }
 
@@ -193,11 +338,16 @@ int main(int argc, char** argv) {
   std::printf("ratio ours/cyclictest: p50 %s  p99 %s  p99.9 %s  max %s\n",
               ratio(a.p50_us, b.p50_us).c_str(), ratio(a.p99_us, b.p99_us).c_str(),
               ratio(a.p999_us, b.p999_us).c_str(), ratio(a.max_us, b.max_us).c_str());
+  const double m50 = median(pair_p50), m99 = median(pair_p99);
+  std::printf("median over %zu slice pairs of ours/cyclictest: p50 %s  p99 %s\n", pair_p99.size(),
+              ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str());
   std::printf(
       "{\"ours\":%s,\"cyclictest\":%s,\"ratio_p50\":%s,\"ratio_p99\":%s,\"ratio_p999\":%s,"
-      "\"ratio_max\":%s}\n",
+      "\"ratio_max\":%s,\"pairs\":%zu,\"pair_median_ratio_p50\":%s,"
+      "\"pair_median_ratio_p99\":%s}\n",
       dist_json(ours, ours_over).c_str(), dist_json(cyc, cyc_over).c_str(),
       ratio(a.p50_us, b.p50_us).c_str(), ratio(a.p99_us, b.p99_us).c_str(),
-      ratio(a.p999_us, b.p999_us).c_str(), ratio(a.max_us, b.max_us).c_str());
+      ratio(a.p999_us, b.p999_us).c_str(), ratio(a.max_us, b.max_us).c_str(), pair_p99.size(),
+      ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str());
   return 0;
 }
