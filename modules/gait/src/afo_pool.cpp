@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace exo::gait {
@@ -50,6 +51,8 @@ void AfoPool::reset(double omega0_rad_s) noexcept {
   prev_f_ = 0.0;
   stable_ = 0;
   t_cross_ = 0.0;
+  cur_max_ = cur_min_ = ref_max_ = ref_min_ = t_ref_ = 0.0;
+  have_ref_ = false;
   armed_ = false;
   have_cross_ = false;
 }
@@ -153,12 +156,34 @@ void AfoPool::sweep_point() noexcept {
 // bump of the knee). It only overrides omega when it disagrees by more than reacquire_tol:
 // after an octave step the input is the model's 2nd harmonic, which the Fourier series fits,
 // so the window measurement alone would stay on the sub-harmonic.
+//
+// The level is the model's mid-range while the model's range is at least half the input's own
+// (over the last crossing period), else the input's. A model fitted at a wrong frequency (after
+// a re-acquisition, or a start between the fundamental and its 2nd harmonic) can have a sweep
+// far smaller than the input: its mid level then sat at the stance bump, the bump counted as a
+// crossing, omega jumped to the harmonic and the windows restarted, a cycle that sustained
+// itself (docs/strategy.md, "second harmonic"). The input's range does not depend on the model,
+// so one good period sets a level the bump stays below.
 void AfoPool::crossing(double theta_rad) noexcept {
   in_max_ = std::max(in_max_, theta_rad);
   in_min_ = std::min(in_min_, theta_rad);
-  const bool model = have_sweep_ && sweep_amp_ > p_.amp_floor_rad;
-  const double mid = model ? sweep_mid_ : 0.5 * (in_max_ + in_min_);
-  const double half = model ? sweep_amp_ : 0.5 * (in_max_ - in_min_);
+  cur_max_ = std::max(cur_max_, theta_rad);
+  cur_min_ = std::min(cur_min_, theta_rad);
+  // No crossing for two expected periods (the motion shrank below the old level): the running
+  // range becomes the reference, so the level follows the smaller motion.
+  if (have_ref_ && t_ - t_ref_ > 2.0 * kTwoPi / omega_) {
+    ref_max_ = cur_max_;
+    ref_min_ = cur_min_;
+    cur_max_ = cur_min_ = theta_rad;
+    t_ref_ = t_;
+  }
+  const double hi = have_ref_ ? std::max(ref_max_, cur_max_) : in_max_;
+  const double lo = have_ref_ ? std::min(ref_min_, cur_min_) : in_min_;
+  // The model's level is the better one once it fits (its range does not lag the input by a
+  // period); it is trusted only while its range is at least half the input's.
+  const bool model = have_sweep_ && sweep_amp_ > p_.amp_floor_rad && sweep_amp_ >= 0.25 * (hi - lo);
+  const double mid = model ? sweep_mid_ : 0.5 * (hi + lo);
+  const double half = model ? sweep_amp_ : 0.5 * (hi - lo);
   const double hy = p_.hysteresis * half;
   if (theta_rad < mid - hy) armed_ = true;
   if (armed_ && theta_rad > mid + hy && half > 0.5 * p_.amp_floor_rad) {
@@ -169,7 +194,13 @@ void AfoPool::crossing(double theta_rad) noexcept {
         omega_ = std::clamp(w, omega_min_, omega_max_);
         restart_windows();  // the windows mix the old and the new frequency
       }
+      // The period that just closed is the reference for the next one.
+      ref_max_ = cur_max_;
+      ref_min_ = cur_min_;
+      have_ref_ = true;
     }
+    cur_max_ = cur_min_ = theta_rad;
+    t_ref_ = t_;
     have_cross_ = true;
     t_cross_ = t_;
   }
@@ -210,6 +241,7 @@ void AfoPool::step(double theta_rad) noexcept {
   if (first_) {
     a_[0] = theta_rad;  // prediction before the first window: the first sample
     in_max_ = in_min_ = theta_rad;
+    cur_max_ = cur_min_ = theta_rad;
     first_ = false;
   }
   // Regressors cos(i Phi), sin(i Phi) by angle addition from one sincos; prediction with the

@@ -23,9 +23,8 @@ const char* kTrials[] = {"T01", "T03", "T05", "T08"};
 struct Replay {
   std::vector<double> y;
   double half_p2p = 0.0;
-  explicit Replay(const char* trial) {
-    y = exo::core::resample_periodic(
-        exo::core::load_gait_cycle(kPoolCsv, "knee_flexion_right_deg", trial), 1000);
+  explicit Replay(const char* trial, const char* column = "knee_flexion_right_deg") {
+    y = exo::core::resample_periodic(exo::core::load_gait_cycle(kPoolCsv, column, trial), 1000);
     const auto [mn, mx] = std::minmax_element(y.begin(), y.end());
     half_p2p = 0.5 * (*mx - *mn);
   }
@@ -263,6 +262,52 @@ void sine_gait(double f) {
 }
 TEST(AfoPool, SineGaitTracksEachCycleAmplitude01Hz) { sine_gait(0.1); }
 TEST(AfoPool, SineGaitTracksEachCycleAmplitude02Hz) { sine_gait(0.2); }
+
+// Regression (docs/strategy.md, "second harmonic"): exp1's wearer, the left knee of T01 at
+// 0.1 Hz with its amplitude about the cycle mean changing by 5 % (1 sigma) from cycle to cycle,
+// blended over the first 20 % of each cycle, and the pool started at the default f0 = 0.15 Hz,
+// between the fundamental and the 2nd harmonic. The crossing level once came from a model
+// fitted at the wrong frequency; the stance bump then read as a crossing and the frequency
+// cycled 0.21 -> 0.16 -> 0.10 Hz forever (6 of 10 seeds of exp1 never locked). Now: from the
+// 8th input cycle on, one wrap per input cycle, f within 2 % at every wrap, locked throughout.
+TEST(AfoPool, SlowKneeGaitWithVaryingAmplitudeLocksOnTheFundamental) {
+  const Replay r("T01", "knee_flexion_left_deg");
+  double mean = 0.0;
+  for (double v : r.y) mean += v;
+  mean /= static_cast<double>(r.y.size());
+  const double f = 0.1, dt = 1e-3;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    exo::gait::AfoParams p;
+    exo::gait::AfoPool afo(p);
+    afo.reset(kTwoPi * p.f0_hz);
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    std::vector<double> sc(31);
+    for (double& v : sc) v = 1.0 + 0.05 * std::clamp(n01(rng), -2.0, 2.0);
+    int wraps_late = 0, unlocked = 0;
+    double worst_f = 0.0;
+    for (long k = 0; k < static_cast<long>(30.0 / f / dt); ++k) {
+      const double cyc = f * static_cast<double>(k) * dt;
+      const auto ci = static_cast<std::size_t>(std::floor(cyc));
+      const double ph = cyc - std::floor(cyc);
+      const double prev = ci > 0 ? sc[ci - 1] : sc[0];
+      const double s = ph < 0.2 ? prev + (sc[ci] - prev) * smooth5(ph / 0.2) : sc[ci];
+      afo.step(mean + s * (r.at(ph) - mean));
+      if (cyc < 8.0) continue;
+      if (!afo.locked()) ++unlocked;
+      if (afo.cycle_wrapped()) {
+        ++wraps_late;
+        worst_f = std::max(worst_f, std::abs(afo.frequency_hz() / f - 1.0));
+      }
+    }
+    std::printf("seed %u: wraps in cycles 8..30: %d, worst |df/f| %.4f, unlocked ticks %d\n", seed,
+                wraps_late, worst_f, unlocked);
+    EXPECT_GE(wraps_late, 21) << "seed " << seed;
+    EXPECT_LE(wraps_late, 23) << "seed " << seed << ": extra wraps = a harmonic";
+    EXPECT_LT(worst_f, 0.02) << "seed " << seed;
+    EXPECT_EQ(unlocked, 0) << "seed " << seed;
+  }
+}
 
 TEST(AfoPool, LockDropsWhenMovementStops) {
   exo::gait::AfoPool afo(exo::gait::AfoParams{});
