@@ -40,6 +40,9 @@ void ExecutiveConfig::validate() const {
     throw std::invalid_argument("executive: watchdog rate_hz must be > 0");
   }
   if (background_poll_ns <= 0) throw std::invalid_argument("executive: background_poll_ns <= 0");
+  if (!(deadline_phase < 1.0)) {
+    throw std::invalid_argument("executive: deadline_phase must be below 1 (negative = unaligned)");
+  }
 }
 
 Executive::Executive(const ExecutiveConfig& cfg, Clock& clock)
@@ -91,6 +94,12 @@ void Executive::rt_loop(RtTask& rt, BackgroundTask* bg, std::uint64_t max_ticks,
   bool prev_overrun = false;
   std::int64_t first_planned = 0, last_planned = 0;
   std::int64_t next = clock_.now_ns() + period;
+  if (!is_virtual && cfg_.deadline_phase >= 0.0) {
+    // The first grid point at least one period ahead: (k + phase) * period.
+    next =
+        (next / period + 1) * period +
+        static_cast<std::int64_t>(std::llround(cfg_.deadline_phase * static_cast<double>(period)));
+  }
   watchdog_.hold(false);
 
   while (max_ticks == 0 || ticks < max_ticks) {

@@ -52,6 +52,17 @@ constexpr cfg::Int kBgPoll{"background_poll_us",
                            1000000,
                            1000,
                            "idle poll interval of the background thread (monotonic clock)"};
+constexpr cfg::Num kDeadlinePhase{
+    "deadline_phase",
+    "period",
+    -1.0,
+    0.999,
+    0.5,
+    "monotonic clock: deadlines at (k + phase) * period of CLOCK_MONOTONIC; half a period keeps "
+    "the wake-ups away from the kernel tick, which Linux aligns to multiples of 1/HZ; negative "
+    "= unaligned",
+    "design (measured: p99 at the tick's phase 54-56 us, half a period off 30-39 us; "
+    "docs/executive.md)"};
 constexpr cfg::Bool kLockstep{"lockstep", true,
                               "with a virtual clock, wait for the background task after each tick "
                               "(deterministic runs)"};
@@ -91,6 +102,7 @@ ExecutiveConfig load_executive(exo::cfg::Section& root) {
   c.watchdog_timeout_ns = static_cast<std::int64_t>(std::llround(root.get(kWatchdogTimeout) * 1e6));
   c.background_poll_ns = root.get(kBgPoll) * 1000;
   c.lockstep = root.get(kLockstep);
+  c.deadline_phase = root.get(kDeadlinePhase);
   cfg::Section tasks = root.section("tasks");
   for (std::size_t i = 0; i < kTaskCount; ++i) c.tasks[i] = load_task(tasks, kDefaultTasks[i]);
   tasks.finish();

@@ -69,8 +69,9 @@ struct SliceResult {
 };
 
 SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, double watchdog_ms,
-                     int cpu, JitterStats& acc) {
+                     int cpu, double phase, JitterStats& acc) {
   ExecutiveConfig cfg;
+  cfg.deadline_phase = phase;
   cfg.watchdog_timeout_ns = static_cast<std::int64_t>(watchdog_ms * 1e6);
   cfg.tasks[static_cast<std::size_t>(TaskId::rt_control)].priority = prio;
   // --cpu pins both sides to the same CPU (default 1); -1 leaves ours unpinned.
@@ -251,6 +252,7 @@ int main(int argc, char** argv) {
   bool bare = false;
   bool bare_process = false;
   bool vs_bare = false;
+  double phase = ExecutiveConfig{}.deadline_phase;
   app.add_option("--seconds", seconds, "total measuring time (half ours, half cyclictest)")
       ->check(CLI::Range(1.0, 36000.0));
   app.add_option("--slices", slices,
@@ -265,6 +267,11 @@ int main(int argc, char** argv) {
          "pin both (our RT task; cyclictest -a) to this CPU (default 1, as config/executive.toml); "
          "-1 = ours unpinned, cyclictest pins itself to CPU 0")
       ->check(CLI::Range(-1, 1023));
+  app.add_option(
+         "--phase", phase,
+         "our deadline phase in periods (executive deadline_phase; default 0.5 as shipped); "
+         "negative = unaligned, as cyclictest")
+      ->check(CLI::Range(-1.0, 0.999));
   app.add_flag("--aa", aa,
                "A/A control: cyclictest in both slots, so the ratio shows the bench's own bias");
   app.add_flag("--bare", bare,
@@ -303,7 +310,7 @@ int main(int argc, char** argv) {
                     : !ours_turn || aa ? run_cyclictest(exe, loops, prio, interval_ns, cpu, slice)
                     : bare_process     ? run_bare_process(loops, prio, interval_ns, cpu, slice)
                     : bare             ? run_bare(loops, prio, interval_ns, cpu, slice)
-                           : run_ours(loops, prio, interval_ns, watchdog_ms, cpu, slice);
+                           : run_ours(loops, prio, interval_ns, watchdog_ms, cpu, phase, slice);
     if (!r.ok) {
       std::fprintf(stderr, "exo_bench_jitter: %s slice failed\n",
                    ours_turn ? "executive" : exe.c_str());

@@ -48,6 +48,8 @@ TEST(ExecutiveConfig, OverridesApply) {
   EXPECT_EQ(c.period_ns, 2'000'000);
   EXPECT_EQ(c.rt().budget_us, 150);
   EXPECT_TRUE(c.require_rt);
+  EXPECT_EQ(c.deadline_phase, 0.5);  // shipped default (half a period off the kernel tick)
+  EXPECT_EQ(load_text("deadline_phase = -1.0\n").deadline_phase, -1.0);
 }
 
 TEST(ExecutiveConfig, ErrorsNameFileLineAndKey) {
@@ -61,6 +63,7 @@ TEST(ExecutiveConfig, ErrorsNameFileLineAndKey) {
   EXPECT_NE(exec_error_of("overrun_limit = 2000\n").find("overrun_limit"), std::string::npos);
   EXPECT_NE(exec_error_of("watchdog_timeout_ms = 1.0\n").find("watchdog_timeout_ms"),
             std::string::npos);
+  EXPECT_NE(exec_error_of("deadline_phase = 1.0\n").find("deadline_phase"), std::string::npos);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 
 #include "exo/core/alloc_guard.hpp"
 #include "exo/core/csv_logger.hpp"
+#include "exo/core/monotonic_clock.hpp"
 #include "exo/core/spsc_ring.hpp"
 #include "exo/core/telemetry.hpp"
 #include "exo/core/triple_buffer.hpp"
@@ -67,6 +68,48 @@ TEST(Executive, VirtualScheduleIsExactlyOnePeriodApart) {
   }
   EXPECT_EQ(rep.latency.max_us(), 0.0);
   EXPECT_EQ(clock.now_ns(), 123 + 1000 * kMs);
+}
+
+// On the monotonic clock the deadlines sit on the grid (k + deadline_phase) * period of
+// CLOCK_MONOTONIC, whatever the start time, and stay there across skipped periods. The deadlines
+// are computed, not measured, so this holds on a loaded or emulated machine too.
+struct PlannedRecorder final : RtTask {
+  std::vector<std::int64_t> planned = std::vector<std::int64_t>(30);
+  void tick(const TickContext& t) noexcept override {
+    if (t.index < planned.size()) planned[ix(t.index)] = t.planned_ns;
+  }
+};
+
+TEST(Executive, MonotonicDeadlinesSitOnThePhaseGrid) {
+  for (const double phase : {0.5, 0.25, 0.0}) {
+    ExecutiveConfig c;
+    c.quiet = true;
+    c.watchdog_timeout_ns = 0;
+    c.deadline_phase = phase;
+    MonotonicClock clock;
+    Executive ex(c, clock);
+    PlannedRecorder r;
+    const std::int64_t before = clock.now_ns();
+    (void)ex.run(r, nullptr, 30);
+    const auto off = static_cast<std::int64_t>(std::llround(phase * static_cast<double>(kMs)));
+    EXPECT_GE(r.planned[0], before + kMs) << "first deadline at least one period ahead";
+    EXPECT_LT(r.planned[0], before + 1000 * kMs);  // RT setup (mlockall) runs in between
+    for (std::int64_t p : r.planned) ASSERT_EQ(p % kMs, off) << "phase " << phase;
+  }
+  // Negative: unaligned, one period after start (the grid is whatever start-up gave).
+  ExecutiveConfig c;
+  c.quiet = true;
+  c.watchdog_timeout_ns = 0;
+  c.deadline_phase = -1.0;
+  MonotonicClock clock;
+  Executive ex(c, clock);
+  PlannedRecorder r;
+  (void)ex.run(r, nullptr, 30);
+  for (std::size_t k = 1; k < r.planned.size(); ++k) {
+    ASSERT_EQ((r.planned[k] - r.planned[0]) % kMs, 0);
+  }
+  c.deadline_phase = 1.0;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 
 TEST(Executive, InjectedOverrunIsCountedAndSkipsToNextFutureDeadline) {

@@ -77,7 +77,13 @@ struct ExecutiveConfig {
   std::int64_t watchdog_timeout_ns = 200'000'000;         // 0 = no watchdog thread
   std::int64_t background_poll_ns = 1'000'000;  // idle poll of the background thread (real clock)
   bool lockstep = true;  // with a virtual clock, wait for the background task after each tick
-  bool quiet = false;    // do not print the "RT degraded" line (tests that check it themselves)
+  // Monotonic clock only: deadlines sit at (k + deadline_phase) * period_ns of CLOCK_MONOTONIC
+  // instead of wherever start-up happened to be. Linux aligns its periodic tick to multiples of
+  // 1/HZ in CLOCK_MONOTONIC; with HZ 100/250/1000 and a 1 ms period, half a period keeps every
+  // wake-up 500 us away from the tick interrupt (docs/executive.md, "Deadline phase").
+  // In [0, 1); negative = unaligned (first deadline one period after start).
+  double deadline_phase = 0.5;
+  bool quiet = false;  // do not print the "RT degraded" line (tests that check it themselves)
 
   const TaskSpec& rt() const noexcept { return task(tasks, TaskId::rt_control); }
   void validate() const;  // throws std::invalid_argument
