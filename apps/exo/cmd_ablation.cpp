@@ -86,19 +86,19 @@ int cmd_ablation(int argc, char** argv) {
       const auto r = exo::firmware::run_sim(opt);
       // Tracking and force are measured over the ASSIST cycles after convergence, so they
       // exist only for converged runs (a non-converged run would enter as a 0 and flatter it).
-      if (r.converged) {
+      if (r.fig.converged) {
         ++conv;
-        cyc.push_back(static_cast<double>(r.cycles_to_converge));
-        rms.push_back(r.rms_tracking_deg);
-        frc.push_back(r.rms_force_n);
-        mx.push_back(r.max_abs_force_after_convergence_n);
+        cyc.push_back(static_cast<double>(r.fig.cycles_to_converge));
+        rms.push_back(r.fig.rms_tracking_deg);
+        frc.push_back(r.fig.rms_force_n);
+        mx.push_back(r.fig.max_abs_force_after_convergence_n);
       }
-      rej.push_back(r.learner.rollouts_rejected);
-      uns.push_back(r.learner.rollouts_unsafe_run);
-      csv << v.name << ',' << s << ',' << r.converged << ',' << r.cycles_to_converge << ','
-          << r.rms_tracking_deg << ',' << r.rms_force_n << ','
-          << r.max_abs_force_after_convergence_n << ',' << r.learner.rollouts_rejected << ','
-          << r.learner.rollouts_unsafe_run << '\n';
+      rej.push_back(r.fig.learner.rollouts_rejected);
+      uns.push_back(r.fig.learner.rollouts_unsafe_run);
+      csv << v.name << ',' << s << ',' << r.fig.converged << ',' << r.fig.cycles_to_converge << ','
+          << r.fig.rms_tracking_deg << ',' << r.fig.rms_force_n << ','
+          << r.fig.max_abs_force_after_convergence_n << ',' << r.fig.learner.rollouts_rejected
+          << ',' << r.fig.learner.rollouts_unsafe_run << '\n';
     }
     const Stat c = stat(cyc), t = stat(rms), f = stat(frc), m = stat(mx), j = stat(rej),
                u = stat(uns);

@@ -130,7 +130,7 @@ TEST(Soak, FullStrategyForAnHourOfSimulatedTime) {
       static_cast<unsigned long long>(r.allocations_in_loop), static_cast<unsigned long long>(rows),
       static_cast<unsigned long long>(bad), static_cast<double>(warm) / 1048576.0,
       static_cast<double>(late) / 1048576.0, growth_kib, log_kib, sizeof(exo::strategy::CycleLog),
-      r.cycles.size(), r.learner.updates, r.safety_state.c_str());
+      r.cycles.size(), r.fig.learner.updates, r.safety_state.c_str());
   EXPECT_LT(growth_kib, log_kib + 256.0);
   fs::remove_all(out);
 }

@@ -37,7 +37,8 @@ TEST(StrategyRtPath, ZeroAllocationsOverFullTicksWithCycleBoundariesAndPolicySwi
   const auto r = exo::firmware::run_sim(o);
   EXPECT_GE(r.exec.ticks, 100000u);
   EXPECT_GE(r.cycles.size(), 20u);
-  EXPECT_GE(r.learner.rollouts_run, 5u) << "no policy switch happened: the test would prove little";
+  EXPECT_GE(r.fig.learner.rollouts_run, 5u)
+      << "no policy switch happened: the test would prove little";
   EXPECT_EQ(r.allocations_in_loop, 0u);
   EXPECT_EQ(r.telemetry_dropped, 0u);
   EXPECT_EQ(r.reports_dropped, 0u);

@@ -23,15 +23,15 @@ void run(const Expect& e) {
   o.progress = false;
   o.plots = false;
   const auto r = exo::firmware::run_sim(o);
-  EXPECT_TRUE(r.converged) << e.scenario;
-  EXPECT_GE(r.updates, 1u) << "the GPR estimate alone met η: nothing was learned";
-  EXPECT_LE(r.updates, e.max_updates) << e.scenario;
-  EXPECT_GE(r.assist_cycles, 20u) << e.scenario;
-  EXPECT_LT(r.rms_tracking_deg, e.max_rms_deg) << e.scenario;
-  EXPECT_GT(r.rms_tracking_deg, 0.05) << "tracking error implausibly small: metric broken?";
-  EXPECT_LT(r.rms_force_n, e.max_rms_force_n) << e.scenario;
+  EXPECT_TRUE(r.fig.converged) << e.scenario;
+  EXPECT_GE(r.fig.updates, 1u) << "the GPR estimate alone met η: nothing was learned";
+  EXPECT_LE(r.fig.updates, e.max_updates) << e.scenario;
+  EXPECT_GE(r.fig.assist_cycles, 20u) << e.scenario;
+  EXPECT_LT(r.fig.rms_tracking_deg, e.max_rms_deg) << e.scenario;
+  EXPECT_GT(r.fig.rms_tracking_deg, 0.05) << "tracking error implausibly small: metric broken?";
+  EXPECT_LT(r.fig.rms_force_n, e.max_rms_force_n) << e.scenario;
   EXPECT_EQ(r.allocations_in_loop, 0u);
-  EXPECT_EQ(r.learner.rollouts_unsafe_run, 0u);
+  EXPECT_EQ(r.fig.learner.rollouts_unsafe_run, 0u);
   EXPECT_NE(r.safety_state, "SAFE_STOP") << r.fault_reason;
 }
 }  // namespace

@@ -59,20 +59,21 @@ void write_sim_outputs(const SimRunOptions& opt, const SimRunResult& r) {
     f << "### " << r.scenario << " (seed " << r.seed << ", search space " << r.search_space
       << ", assist law " << r.assist_law << ")\n\n"
       << "| quantity | ours | paper |\n|---|---|---|\n"
-      << "| converged (R < η) | " << (r.converged ? "yes" : "no") << " | yes |\n"
-      << "| gait cycles to converge | " << r.cycles_to_converge << " | "
+      << "| converged (R < η) | " << (r.fig.converged ? "yes" : "no") << " | yes |\n"
+      << "| gait cycles to converge | " << r.fig.cycles_to_converge << " | "
       << paper(p ? p->cycles : "") << " |\n"
-      << "| PI²-CMA updates | " << r.updates << " | " << paper(p ? p->updates : "") << " |\n"
-      << "| RMS tracking error θh − θe after convergence [deg] | " << r.rms_tracking_deg << " | "
-      << paper(p ? p->rms_deg : "") << " |\n"
-      << "| RMS interaction force after convergence [N] | " << r.rms_force_n << " | "
+      << "| PI²-CMA updates | " << r.fig.updates << " | " << paper(p ? p->updates : "") << " |\n"
+      << "| RMS tracking error θh − θe after convergence [deg] | " << r.fig.rms_tracking_deg
+      << " | " << paper(p ? p->rms_deg : "") << " |\n"
+      << "| RMS interaction force after convergence [N] | " << r.fig.rms_force_n << " | "
       << paper(p ? p->rms_force : "") << " |\n"
-      << "| max abs F_int after convergence [N] | " << r.max_abs_force_after_convergence_n << " | "
-      << paper(p ? p->force_band : "") << " |\n"
-      << "| ASSIST cycles after convergence | " << r.assist_cycles << " | |\n"
-      << "| relearn events | " << r.learner.relearn_events << " | |\n"
-      << "| rollouts run / refused by screening / over force bound | " << r.learner.rollouts_run
-      << " / " << r.learner.rollouts_rejected << " / " << r.learner.rollouts_unsafe_run << " | |\n"
+      << "| max abs F_int after convergence [N] | " << r.fig.max_abs_force_after_convergence_n
+      << " | " << paper(p ? p->force_band : "") << " |\n"
+      << "| ASSIST cycles after convergence | " << r.fig.assist_cycles << " | |\n"
+      << "| relearn events | " << r.fig.learner.relearn_events << " | |\n"
+      << "| rollouts run / refused by screening / over force bound | " << r.fig.learner.rollouts_run
+      << " / " << r.fig.learner.rollouts_rejected << " / " << r.fig.learner.rollouts_unsafe_run
+      << " | |\n"
       << "| allocations on the RT thread in the loop | " << r.allocations_in_loop << " | |\n"
       << "| safety state at end (reason) | " << r.safety_state << " (" << r.fault_reason
       << ") | |\n"

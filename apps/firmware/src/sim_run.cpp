@@ -158,7 +158,6 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   r.assist_law = exo::strategy::to_string(sf.protocol.law);
   r.seed = seed;
   r.sim_s = static_cast<double>(r.exec.ticks) * static_cast<double>(fc.executive.period_ns) * 1e-9;
-  r.learner = learner.stats();
   r.cycles = learner.cycles();
   r.updates_log = learner.updates();
   r.allocations_in_loop = fw.allocations();
@@ -168,14 +167,7 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   r.fault_reason = exo::core::to_string(tick.supervisor().reason());
   r.fault_tick = tick.supervisor().fault_tick();
 
-  const StrategyFigures f = strategy_figures(r.learner, r.cycles, r.updates_log);
-  r.converged = f.converged;
-  r.cycles_to_converge = f.cycles_to_converge;
-  r.updates = f.updates;
-  r.assist_cycles = f.assist_cycles;
-  r.rms_tracking_deg = f.rms_tracking_deg;
-  r.rms_force_n = f.rms_force_n;
-  r.max_abs_force_after_convergence_n = f.max_abs_force_after_convergence_n;
+  r.fig = strategy_figures(learner.stats(), r.cycles, r.updates_log);
   return r;
 }
 
@@ -187,7 +179,7 @@ std::string summary_json(const SimRunResult& r) {
     << "  \"seed\": " << r.seed << ",\n"
     << "  \"search_space\": \"" << r.search_space << "\",\n"
     << "  \"assist_law\": \"" << r.assist_law << "\",\n";
-  write_strategy_json_fields(o, strategy_figures(r.learner, r.cycles, r.updates_log));
+  write_strategy_json_fields(o, r.fig);
   o << "  \"allocations_in_loop\": " << r.allocations_in_loop << ",\n"
     << "  \"telemetry_dropped\": " << r.telemetry_dropped << ",\n"
     << "  \"reports_dropped\": " << r.reports_dropped << ",\n"

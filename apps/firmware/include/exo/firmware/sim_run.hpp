@@ -7,9 +7,12 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+
 #include <vector>
+#include "exo/firmware/strategy_setup.hpp"
 
 #include "exo/core/executive.hpp"
+#include "exo/firmware/strategy_setup.hpp"
 #include "exo/firmware/udp_stream.hpp"
 #include "exo/strategy/learner.hpp"
 
@@ -36,16 +39,10 @@ struct SimRunResult {
   std::string scenario;
   std::string search_space, assist_law;
   std::uint64_t seed = 0;
-  exo::strategy::LearnerStats learner;
   exo::core::RunReport exec;
-  bool converged = false;
-  std::uint64_t cycles_to_converge = 0;
-  std::uint32_t updates = 0;
-  // Over the ASSIST cycles after convergence (tracking error = θh − θe, as in the paper's plots).
-  std::uint64_t assist_cycles = 0;
-  double rms_tracking_deg = 0.0;
-  double rms_force_n = 0.0;
-  double max_abs_force_after_convergence_n = 0.0;
+  // The paper's figures (convergence; ASSIST cycles after it, tracking error = θh − θe as in the
+  // paper's plots) and the learner's counters, computed once from the logs below.
+  StrategyFigures fig;
   double frac_force_within_2n = 0.0;  // share of logged ASSIST samples with |F_int| <= 2 N
   std::uint64_t allocations_in_loop = 0;
   std::uint64_t telemetry_dropped = 0;
