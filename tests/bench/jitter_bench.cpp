@@ -88,30 +88,37 @@ SliceResult run_ours(std::uint64_t loops, int prio, std::int64_t interval_ns, do
   return SliceResult{true, rep.overruns, t.placement()};
 }
 
-// The control for the executive: the same wake-up loop written bare (clock_nanosleep at an
-// absolute deadline, clock_gettime, one histogram record), on a fresh thread with the same RT
-// setup. If it shows what ours shows, the executive's code is not what adds latency.
+// The controls for the executive: the same wake-up loop written bare (clock_nanosleep at an
+// absolute deadline, clock_gettime, one record), with the same RT setup. If it shows what ours
+// shows, the executive's code is not what adds latency. `record(i, latency_ns)` stores a sample.
+template <class Record>
+void bare_loop(std::uint64_t loops, int prio, std::int64_t interval_ns, int cpu, Record record) {
+  RtSetupRequest req;
+  req.priority = prio;
+  req.cpu = cpu;
+  RtSetup setup(req);
+  const MonotonicClock clock;
+  std::int64_t next = clock.now_ns() + interval_ns;
+  for (std::uint64_t i = 0; i < loops; ++i) {
+    timespec ts{};
+    ts.tv_sec = static_cast<time_t>(next / 1'000'000'000);
+    ts.tv_nsec = static_cast<long>(next % 1'000'000'000);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    record(i, static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec - next);
+    next += interval_ns;
+  }
+}
+
+// --bare: on a fresh thread of this process.
 SliceResult run_bare(std::uint64_t loops, int prio, std::int64_t interval_ns, int cpu,
                      JitterStats& acc) {
   JitterStats slice;
   std::thread th([&] {
-    RtSetupRequest req;
-    req.priority = prio;
-    req.cpu = cpu;
-    RtSetup setup(req);
-    MonotonicClock clock;
-    std::int64_t next = clock.now_ns() + interval_ns;
-    for (std::uint64_t i = 0; i < loops; ++i) {
-      timespec ts{};
-      ts.tv_sec = static_cast<time_t>(next / 1'000'000'000);
-      ts.tv_nsec = static_cast<long>(next % 1'000'000'000);
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-      }
-      timespec now{};
-      clock_gettime(CLOCK_MONOTONIC, &now);
-      slice.record(static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec - next);
-      next += interval_ns;
-    }
+    bare_loop(loops, prio, interval_ns, cpu,
+              [&](std::uint64_t, std::int64_t ns) noexcept { slice.record(ns); });
   });
   th.join();
   acc.merge(slice);
@@ -119,8 +126,8 @@ SliceResult run_bare(std::uint64_t loops, int prio, std::int64_t interval_ns, in
                      "bare"};
 }
 
-// The same bare loop in a forked, single-threaded child process (as cyclictest's measuring
-// thread is in its own process); latencies come back through a shared mapping.
+// --bare-process: in a forked, single-threaded child process (as cyclictest's measuring thread
+// is in its own process); latencies come back through a shared mapping.
 SliceResult run_bare_process(std::uint64_t loops, int prio, std::int64_t interval_ns, int cpu,
                              JitterStats& acc) {
   const std::size_t bytes = loops * sizeof(std::int64_t);
@@ -128,26 +135,13 @@ SliceResult run_bare_process(std::uint64_t loops, int prio, std::int64_t interva
   if (mem == MAP_FAILED) return {};
   auto* lat = static_cast<std::int64_t*>(mem);
   const pid_t pid = fork();
-  if (pid < 0) return {};
+  if (pid < 0) {
+    munmap(mem, bytes);
+    return {};
+  }
   if (pid == 0) {
-    RtSetupRequest req;
-    req.priority = prio;
-    req.cpu = cpu;
-    RtSetup setup(req);
-    timespec now{};
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    std::int64_t next =
-        static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec + interval_ns;
-    for (std::uint64_t i = 0; i < loops; ++i) {
-      timespec ts{};
-      ts.tv_sec = static_cast<time_t>(next / 1'000'000'000);
-      ts.tv_nsec = static_cast<long>(next % 1'000'000'000);
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-      }
-      clock_gettime(CLOCK_MONOTONIC, &now);
-      lat[i] = static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec - next;
-      next += interval_ns;
-    }
+    bare_loop(loops, prio, interval_ns, cpu,
+              [lat](std::uint64_t i, std::int64_t ns) noexcept { lat[i] = ns; });
     _exit(0);
   }
   int status = 0;
