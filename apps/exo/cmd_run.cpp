@@ -331,7 +331,7 @@ int cmd_run(int argc, char** argv) {
       } else {
         mechs.push_back(std::make_unique<sim::GearedJointMechanics>(app::bench_joint(J)));
       }
-      world->add_drive(*mechs.back(), app::drive_config(p, J));
+      world->add_drive(*mechs.back(), sim::drive_config_for(p, J));
     }
     bus = &world->net().attach("master");
     time = world.get();

@@ -66,7 +66,7 @@ int cmd_simdrive(int argc, char** argv) {
     // The protocol test double (`exo run --bus virtual --law hold` uses the same); the
     // plant-backed drive with a walking wearer is `exo run --bus virtual` (PlantDriveMechanics).
     mechs.push_back(std::make_unique<sim::GearedJointMechanics>(app::bench_joint(J)));
-    const sim::CanopenDriveConfig c = app::drive_config(p, J);
+    const sim::CanopenDriveConfig c = sim::drive_config_for(p, J);
     buses.push_back(std::make_unique<hal::SocketcandBus>());
     if (!buses.back()->open(ep)) {
       std::fprintf(stderr, "exo simdrive: node %d: %s\n", int(J.node_id),

@@ -13,6 +13,24 @@ namespace co = exo::hal::canopen;
 namespace cia = exo::hal::cia402;
 using exo::hal::CanFrame;
 
+CanopenDriveConfig drive_config_for(const exo::hal::SpexParams& p, const exo::hal::SpexJoint& j) {
+  CanopenDriveConfig c;
+  c.node_id = j.node_id;
+  c.od = p.od;
+  c.counts_per_rev = j.counts_per_rev;
+  c.velocity_unit_rpm = j.velocity_unit_rpm;
+  return c;
+}
+
+GearedJointParams geared_joint_for(const exo::hal::SpexJoint& j) {
+  GearedJointParams m;
+  m.gear_ratio = j.gear_ratio;
+  m.gear_efficiency = j.gear_efficiency;
+  m.force_n_per_mv = j.force_n_per_mv;
+  m.force_offset_mv = j.force_offset_mv;
+  return m;
+}
+
 namespace {
 constexpr std::uint16_t kUserString = 0x2000;  // writable octet string (segmented download)
 constexpr std::uint16_t kModeDisplay = 0x6061;

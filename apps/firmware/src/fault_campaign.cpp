@@ -832,23 +832,14 @@ FaultRow run_can_row(const Shared& sh, const KindSpec& k, std::size_t ki, Campai
   const auto& J = sp.joints.at(0);
   // A simple bench: the exo link of the sim plant (I_e = 0.36 kg·m², no gravity) behind the
   // drive's gear, a soft cuff to a resting shank; the wearer's IMU mirrors the joint.
-  exo::sim::GearedJointParams m;
-  m.gear_ratio = J.gear_ratio;
-  m.gear_efficiency = J.gear_efficiency;
+  exo::sim::GearedJointParams m = exo::sim::geared_joint_for(J);
   m.inertia_kg_m2 = 0.36;
   m.damping_nm_s = 0.5;
   m.gravity_nm = 0.0;
   m.angle0_rad = 0.5;
   m.cuff_k_nm_per_rad = 5.0;
-  m.force_n_per_mv = J.force_n_per_mv;
-  m.force_offset_mv = J.force_offset_mv;
   exo::sim::GearedJointMechanics mech(m);
-  exo::sim::CanopenDriveConfig dc;
-  dc.node_id = J.node_id;
-  dc.od = sp.od;
-  dc.counts_per_rev = J.counts_per_rev;
-  dc.velocity_unit_rpm = J.velocity_unit_rpm;
-  world.add_drive(mech, dc);
+  world.add_drive(mech, exo::sim::drive_config_for(sp, J));
   exo::hal::CanBus& bus = world.net().attach("master");
   exo::hal::SpexParams one = sp;
   one.joints.resize(1);

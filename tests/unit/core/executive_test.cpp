@@ -96,7 +96,9 @@ TEST(Executive, MonotonicDeadlinesSitOnThePhaseGrid) {
     EXPECT_LT(r.planned[0], before + 1000 * kMs);  // RT setup (mlockall) runs in between
     for (std::int64_t p : r.planned) ASSERT_EQ(p % kMs, off) << "phase " << phase;
   }
-  // Negative: unaligned, one period after start (the grid is whatever start-up gave).
+  // Negative: unaligned, the grid is wherever start-up happened to be. Off the 0.5 phase grid
+  // unless start-up landed within the same nanosecond of it (chance ~1e-6): a phase applied
+  // regardless of the sign would fail here.
   ExecutiveConfig c;
   c.quiet = true;
   c.watchdog_timeout_ns = 0;
@@ -105,9 +107,7 @@ TEST(Executive, MonotonicDeadlinesSitOnThePhaseGrid) {
   Executive ex(c, clock);
   PlannedRecorder r;
   (void)ex.run(r, nullptr, 30);
-  for (std::size_t k = 1; k < r.planned.size(); ++k) {
-    ASSERT_EQ((r.planned[k] - r.planned[0]) % kMs, 0);
-  }
+  EXPECT_NE(r.planned[0] % kMs, kMs / 2);
   c.deadline_phase = 1.0;
   EXPECT_THROW(c.validate(), std::invalid_argument);
 }

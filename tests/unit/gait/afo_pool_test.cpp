@@ -218,6 +218,15 @@ TEST(AfoPool, NoiseOneDegreeRmsKeepsLock) {
 // fitted waveform of a cycle whose amplitude changes by up to 40 % is not exactly the mean).
 double smooth5(double u) { return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u); }
 
+// The per-cycle value at cycle position `cyc` (cycles since start): v[k] over cycle k, blended
+// C2 from v[k-1] over its first 20 % (as sim/human.hpp blends the wearer's amplitude).
+double blended(const std::vector<double>& v, double cyc) {
+  const auto ci = static_cast<std::size_t>(std::floor(cyc));
+  const double ph = cyc - std::floor(cyc);
+  const double prev = ci > 0 ? v[ci - 1] : v[0];
+  return ph < 0.2 ? prev + (v[ci] - prev) * smooth5(ph / 0.2) : v[ci];
+}
+
 void sine_gait(double f) {
   exo::gait::AfoParams p;
   exo::gait::AfoPool afo(p);
@@ -232,11 +241,7 @@ void sine_gait(double f) {
   double worst_a = 0.0, worst_f = 0.0, worst_k = 0.0;
   for (long k = 0; k < static_cast<long>(30.0 / f / dt); ++k) {
     const double cyc = f * static_cast<double>(k) * dt;
-    const auto ci = static_cast<std::size_t>(std::floor(cyc));
-    const double ph = cyc - std::floor(cyc);
-    const double prev = ci > 0 ? amp[ci - 1] : amp[0];
-    const double a = ph < 0.2 ? prev + (amp[ci] - prev) * smooth5(ph / 0.2) : amp[ci];
-    afo.step(c0 - a * std::cos(kTwoPi * ph));
+    afo.step(c0 - blended(amp, cyc) * std::cos(kTwoPi * cyc));
     if (afo.cycle_wrapped()) ++wraps;
     if (wraps < 5) continue;
     if (!afo.locked()) ++unlocked;
@@ -288,11 +293,7 @@ TEST(AfoPool, SlowKneeGaitWithVaryingAmplitudeLocksOnTheFundamental) {
     double worst_f = 0.0;
     for (long k = 0; k < static_cast<long>(30.0 / f / dt); ++k) {
       const double cyc = f * static_cast<double>(k) * dt;
-      const auto ci = static_cast<std::size_t>(std::floor(cyc));
-      const double ph = cyc - std::floor(cyc);
-      const double prev = ci > 0 ? sc[ci - 1] : sc[0];
-      const double s = ph < 0.2 ? prev + (sc[ci] - prev) * smooth5(ph / 0.2) : sc[ci];
-      afo.step(mean + s * (r.at(ph) - mean));
+      afo.step(mean + blended(sc, cyc) * (r.at(cyc) - mean));
       if (cyc < 8.0) continue;
       if (!afo.locked()) ++unlocked;
       if (afo.cycle_wrapped()) {

@@ -263,7 +263,7 @@ hal::SpexParams relaxed_params() {
 
 struct DriveThread {
   DriveThread(const hal::SpexParams& p, const hal::SocketcandEndpoint& ep)
-      : mech(test::mech_for(p.joints[0])) {
+      : mech(sim::geared_joint_for(p.joints[0])) {
     ok = bus.open(ep);
     if (!ok) return;
     drive = std::make_unique<sim::CanopenDriveSim>(bus, mech, test::drive_for(p, p.joints[0]));

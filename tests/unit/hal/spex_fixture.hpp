@@ -27,21 +27,8 @@ inline hal::SpexParams default_spex(std::size_t n_joints = 1) {
   return p;
 }
 
-inline sim::GearedJointParams mech_for(const hal::SpexJoint& J) {
-  sim::GearedJointParams m;
-  m.gear_ratio = J.gear_ratio;
-  m.gear_efficiency = J.gear_efficiency;
-  m.force_n_per_mv = J.force_n_per_mv;
-  m.force_offset_mv = J.force_offset_mv;
-  return m;
-}
-
 inline sim::CanopenDriveConfig drive_for(const hal::SpexParams& p, const hal::SpexJoint& J) {
-  sim::CanopenDriveConfig c;
-  c.node_id = J.node_id;
-  c.od = p.od;
-  c.counts_per_rev = J.counts_per_rev;
-  c.velocity_unit_rpm = J.velocity_unit_rpm;
+  sim::CanopenDriveConfig c = sim::drive_config_for(p, J);
   c.rated_torque = 100'000;  // deliberately wrong: the master must write the configured value
   return c;
 }
@@ -50,7 +37,7 @@ struct SpexRig {
   explicit SpexRig(hal::SpexParams p, std::int64_t step_ns = 1'000'000)
       : params(std::move(p)), world(step_ns) {
     for (const auto& J : params.joints) {
-      mechs.push_back(std::make_unique<sim::GearedJointMechanics>(mech_for(J)));
+      mechs.push_back(std::make_unique<sim::GearedJointMechanics>(sim::geared_joint_for(J)));
       world.add_drive(*mechs.back(), drive_for(params, J));
     }
     port = &world.net().attach("master");

@@ -35,6 +35,13 @@ struct CanopenDriveConfig {
   std::int64_t boot_delay_ns = 1'000'000;  // power on -> boot-up message
 };
 
+// The drive of one SPEX joint as spex.toml configures it: node id, object placement, encoder
+// and velocity units. Everything else keeps the power-on defaults above.
+CanopenDriveConfig drive_config_for(const exo::hal::SpexParams& p, const exo::hal::SpexJoint& j);
+// GearedJointMechanics behind that joint: its gear and cuff amplifier from spex.toml. The bench
+// itself (inertia, gravity, cuff, start angle) keeps the defaults for the caller to set.
+GearedJointParams geared_joint_for(const exo::hal::SpexJoint& j);
+
 class CanopenDriveSim {
  public:
   CanopenDriveSim(exo::hal::CanBus& bus, DriveMechanics& mech, CanopenDriveConfig cfg);

@@ -7,9 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
-
 #include <vector>
-#include "exo/firmware/strategy_setup.hpp"
 
 #include "exo/core/executive.hpp"
 #include "exo/firmware/strategy_setup.hpp"

@@ -90,9 +90,10 @@ class AfoPool {
   double n_ = 0.0, sum_ = 0.0, sum2_ = 0.0, sum_e2_ = 0.0;
   double prev_f_ = 0.0;
   std::size_t stable_ = 0;
-  // mid-level crossing period (re-acquisition). The level comes from the input's own range over
-  // the last crossing period (ref_*), cur_* collect the running one; before the first period
-  // closes, the range since reset.
+  // mid-level crossing period (re-acquisition). Unless the model's range is at least half the
+  // input's, the level comes from the input's own range over the last crossing period (ref_*;
+  // cur_* collect the running one, t_ref_ = when they restarted); before the first period
+  // closes, the range since reset (in_*).
   double in_max_ = 0.0, in_min_ = 0.0, t_cross_ = 0.0;
   double cur_max_ = 0.0, cur_min_ = 0.0, ref_max_ = 0.0, ref_min_ = 0.0, t_ref_ = 0.0;
   bool have_ref_ = false;
