@@ -50,6 +50,9 @@ int cmd_ablation(int argc, char** argv) {
   app.add_option("--seeds", seeds, "number of seeds (1..N)");
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--duration", duration, "simulated seconds per run (default: the scenario's)");
+  std::vector<std::string> overrides;
+  app.add_option("--set", overrides,
+                 "override a scenario key, section.key=value in TOML syntax (repeatable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -76,6 +79,7 @@ int cmd_ablation(int argc, char** argv) {
       opt.scenario = scenario;
       opt.config_dir = exo::app::config_dir();
       opt.seed = s;
+      opt.overrides = overrides;
       if (duration > 0.0) opt.duration_s = duration;
       opt.search_space = v.space;
       opt.assist_law = v.law;

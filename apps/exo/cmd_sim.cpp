@@ -25,6 +25,9 @@ int cmd_sim(int argc, char** argv) {
   app.add_option("--model", model, "model file (default: config/models/exo_model.bin)");
   app.add_option("--space", space, "override the search space: autoencoder|pca|full|none");
   app.add_option("--law", law, "override the assist law: tde_cfontsm|sac");
+  app.add_option("--set", opt.overrides,
+                 "override a scenario key, section.key=value in TOML syntax (repeatable), e.g. "
+                 "--set human.amplitude_cv=0.10");
   app.add_option("--log-every", opt.log_every, "ticks per logged telemetry record");
   app.add_flag("--realtime", opt.realtime, "run on the monotonic clock at 1 kHz (not lock-step)");
   app.add_flag("--record", opt.record,

@@ -32,9 +32,12 @@ struct TomlPreconditionFailed {
 #undef EXO_CONFIG_RESTORE_NDEBUG
 #endif
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace exo::cfg {
 
@@ -223,6 +226,10 @@ std::string Section::full(std::string_view key) const {
 }
 
 std::string Section::where(const toml::node* n) const {
+  // A key set by Document::set carries its own label ("--set a.b") instead of a file line.
+  if (n != nullptr && n->source().path != nullptr && *n->source().path != file_) {
+    return *n->source().path;
+  }
   std::ostringstream os;
   os << file_;
   if (n != nullptr && n->source().begin.line > 0) os << ":" << n->source().begin.line;
@@ -458,6 +465,63 @@ Document Document::schema(SchemaRecorder& rec) {
   d.file_ = "<schema>";
   d.rec_ = &rec;
   return d;
+}
+
+void Document::set(std::string_view assignment) {
+  const auto eq = assignment.find('=');
+  const auto trim = [](std::string_view v) {
+    while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
+    while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.remove_suffix(1);
+    return v;
+  };
+  const std::string_view path = trim(assignment.substr(0, eq));
+  const std::string label = "--set " + std::string(path);
+  if (eq == std::string_view::npos) {
+    throw ConfigError(label + ": expected section.key=value (value in TOML syntax)");
+  }
+  std::vector<std::string> parts;
+  for (std::string_view rest = path;;) {
+    const auto dot = rest.find('.');
+    const std::string_view part = rest.substr(0, dot);
+    const bool bare = !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
+    });
+    if (!bare) {
+      throw ConfigError(label + ": key path must be dot-separated bare keys (A-Z a-z 0-9 _ -)");
+    }
+    parts.emplace_back(part);
+    if (dot == std::string_view::npos) break;
+    rest.remove_prefix(dot + 1);
+  }
+  const std::string text = "v = " + std::string(trim(assignment.substr(eq + 1)));
+  reject_unsafe_non_ascii(text, label);
+  toml::table parsed;
+  try {
+    parsed = toml::parse(text, label);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(label + ": value is not one TOML value (strings need quotes): " +
+                      std::string(e.description()));
+  } catch (const detail::TomlPreconditionFailed& e) {
+    throw ConfigError(label + ": malformed TOML value");
+  }
+  if (parsed.size() != 1 || !parsed.contains("v") || parsed.get("v")->is_table()) {
+    throw ConfigError(label + ": value is not one TOML value (strings need quotes)");
+  }
+  toml::table* t = table_.get();
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    toml::node* n = t->get(parts[i]);
+    if (n == nullptr) {
+      t->insert(parts[i], toml::table{});
+      n = t->get(parts[i]);
+    }
+    if (!n->is_table()) throw ConfigError(label + ": '" + parts[i] + "' is not a table");
+    t = n->as_table();
+  }
+  const toml::node* old = t->get(parts.back());
+  if (old != nullptr && old->is_table()) {
+    throw ConfigError(label + ": '" + std::string(path) + "' is a table, not a key");
+  }
+  t->insert_or_assign(parts.back(), std::move(*parsed.get("v")));
 }
 
 Section Document::root() { return Section(table_, table_.get(), file_.string(), "", rec_); }

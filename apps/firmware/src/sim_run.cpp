@@ -33,14 +33,26 @@ struct ScenarioFile {
   exo::sim::SimScenario sim;
 };
 
-ScenarioFile load_scenario(const std::filesystem::path& file) {
+ScenarioFile load_scenario(const std::filesystem::path& file,
+                           const std::vector<std::string>& overrides) {
   auto doc = exo::cfg::Document::load(file);
+  for (const auto& o : overrides) doc.set(o);
   auto root = doc.root();
   ScenarioFile s;
   s.strategy = load_strategy_scenario(root, file);
   s.sim = exo::sim::load_sim_scenario(root);
   root.finish();
   return s;
+}
+
+// For the --set strings in summary.json (TOML string values carry quotes).
+std::string json_escape(std::string_view v) {
+  std::string o;
+  for (const char c : v) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o;
 }
 
 exo::strategy::SearchSpace parse_space(const std::string& v) {
@@ -53,7 +65,7 @@ exo::strategy::SearchSpace parse_space(const std::string& v) {
 }  // namespace
 
 SimRunResult run_sim(const SimRunOptions& opt) {
-  ScenarioFile file = load_scenario(opt.scenario);
+  ScenarioFile file = load_scenario(opt.scenario, opt.overrides);
   StrategyScenario& sf = file.strategy;
   if (opt.search_space) sf.protocol.space = parse_space(*opt.search_space);
   if (opt.assist_law) {
@@ -113,9 +125,9 @@ SimRunResult run_sim(const SimRunOptions& opt) {
          << "\nduration_s: " << duration
          << "\nsearch_space: " << exo::strategy::to_string(sf.protocol.space)
          << "\nassist_law: " << exo::strategy::to_string(sf.protocol.law)
-         << "\nrealtime: " << opt.realtime << "\ncompiler: " << __VERSION__
-         << "\n--- scenario file ---\n"
-         << std::ifstream(opt.scenario).rdbuf();
+         << "\nrealtime: " << opt.realtime << "\ncompiler: " << __VERSION__;
+    for (const auto& o : opt.overrides) info << "\n--set " << o;
+    info << "\n--- scenario file ---\n" << std::ifstream(opt.scenario).rdbuf();
     replay = std::make_unique<ReplayLogger>(opt.out / "replay.bin", fc.assist, info.str(),
                                             opt.log_every, *tick_channels, *channels, *replay_ring);
   }
@@ -154,6 +166,7 @@ SimRunResult run_sim(const SimRunOptions& opt) {
   hal.safe_stop();
 
   r.scenario = sf.name;
+  r.overrides = opt.overrides;
   r.search_space = exo::strategy::to_string(sf.protocol.space);
   r.assist_law = exo::strategy::to_string(sf.protocol.law);
   r.seed = seed;
@@ -177,6 +190,11 @@ std::string summary_json(const SimRunResult& r) {
   o << "{\n"
     << "  \"scenario\": \"" << r.scenario << "\",\n"
     << "  \"seed\": " << r.seed << ",\n"
+    << "  \"overrides\": [";
+  for (std::size_t i = 0; i < r.overrides.size(); ++i) {
+    o << (i > 0 ? ", " : "") << '"' << json_escape(r.overrides[i]) << '"';
+  }
+  o << "],\n"
     << "  \"search_space\": \"" << r.search_space << "\",\n"
     << "  \"assist_law\": \"" << r.assist_law << "\",\n";
   write_strategy_json_fields(o, r.fig);

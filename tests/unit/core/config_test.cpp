@@ -88,3 +88,67 @@ TEST(Config, SchemaRecorderListsEverySpec) {
   EXPECT_EQ(rec.rows()[0].key, "ctl.alpha");
   EXPECT_NE(rec.markdown().find("paper Table II"), std::string::npos);
 }
+
+namespace {
+// The error the loaders raise on `text` after the --set assignments (empty: none).
+std::string error_with_set(const std::string& text, std::initializer_list<const char*> sets) {
+  try {
+    auto doc = Document::parse(text, "test.toml");
+    for (const char* a : sets) doc.set(a);
+    auto root = doc.root();
+    auto s = root.section("ctl", true);
+    (void)s.get(kAlpha);
+    (void)s.get(kN);
+    (void)s.get(kMethod);
+    s.finish();
+    root.finish();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ConfigSet, ReplacesAFileValueAndAddsAnAbsentKey) {
+  auto doc = Document::parse("[ctl]\nalpha = 0.5\n", "t.toml");
+  doc.set("ctl.alpha=0.25");
+  doc.set(" ctl.n = 7 ");
+  doc.set("ctl.method=\"adams\"");
+  auto s = doc.root().section("ctl");
+  EXPECT_DOUBLE_EQ(s.get(kAlpha), 0.25);
+  EXPECT_EQ(s.get(kN), 7);
+  EXPECT_EQ(s.get(kMethod), "adams");
+}
+
+TEST(ConfigSet, CreatesAMissingTable) {
+  auto doc = Document::parse("", "t.toml");
+  doc.set("ctl.n=3");
+  EXPECT_EQ(doc.root().section("ctl", true).get(kN), 3);
+}
+
+TEST(ConfigSet, ValidatedLikeTheFileAndNamedByItsOwnLabel) {
+  const auto range = error_with_set("[ctl]\n", {"ctl.alpha=1.5"});
+  EXPECT_NE(range.find("--set ctl.alpha"), std::string::npos) << range;
+  EXPECT_NE(range.find("[0.01, 0.99]"), std::string::npos) << range;
+  EXPECT_EQ(range.find("test.toml"), std::string::npos) << "points at the file, not the --set";
+  const auto unknown = error_with_set("[ctl]\n", {"ctl.alpah=0.5"});
+  EXPECT_NE(unknown.find("unknown key 'ctl.alpah'"), std::string::npos) << unknown;
+  const auto type = error_with_set("[ctl]\n", {"ctl.method=3"});
+  EXPECT_NE(type.find("--set ctl.method"), std::string::npos) << type;
+  // A file value that the override replaced is no longer checked; the file's others still are.
+  EXPECT_EQ(error_with_set("[ctl]\nalpha = 5.0\n", {"ctl.alpha=0.5"}), "");
+  const auto file = error_with_set("[ctl]\nalpha = 5.0\n", {"ctl.n=2"});
+  EXPECT_NE(file.find("test.toml:2"), std::string::npos) << file;
+}
+
+TEST(ConfigSet, MalformedAssignmentsAreRefused) {
+  auto doc = Document::parse("[ctl]\nalpha = 0.5\n", "t.toml");
+  EXPECT_THROW(doc.set("ctl.alpha"), ConfigError);        // no '='
+  EXPECT_THROW(doc.set("ctl.alpha=adams"), ConfigError);  // bare word: strings need quotes
+  EXPECT_THROW(doc.set("ctl.alpha=0.5 x"), ConfigError);  // trailing junk
+  EXPECT_THROW(doc.set("ctl..alpha=0.5"), ConfigError);   // empty key
+  EXPECT_THROW(doc.set("ctl.al pha=0.5"), ConfigError);   // not a bare key
+  EXPECT_THROW(doc.set("ctl=0.5"), ConfigError);          // a table, not a key
+  EXPECT_THROW(doc.set("ctl.alpha.x=0.5"), ConfigError);  // a key, not a table
+  EXPECT_DOUBLE_EQ(doc.root().section("ctl").get(kAlpha), 0.5) << "a refused --set changes nothing";
+}

@@ -147,6 +147,11 @@ class Document {
   static Document parse(std::string_view text, std::string file_label);
   // An empty document whose sections record every spec asked for (docs generation).
   static Document schema(SchemaRecorder& rec);
+  // One key set from outside the file: "section.key=value" with the value in TOML syntax
+  // (human.amplitude_cv=0.03, protocol.search_space="pca"). It replaces the file's value or adds
+  // the key, and is then validated by the same loaders as the file's own keys: a wrong key or
+  // range is an error naming "--set section.key". For sweeps without copies of config/.
+  void set(std::string_view assignment);
   Section root();
   const std::filesystem::path& file() const { return file_; }
 

@@ -25,6 +25,7 @@ struct SimRunOptions {
   std::optional<double> duration_s;
   std::optional<std::string> search_space;  // override [protocol] search_space (ablation)
   std::optional<std::string> assist_law;    // override [protocol] assist_law (ablation)
+  std::vector<std::string> overrides;       // "section.key=value" into the scenario (--set)
   bool realtime = false;
   bool progress = true;
   bool plots = true;
@@ -35,13 +36,13 @@ struct SimRunOptions {
 
 struct SimRunResult {
   std::string scenario;
+  std::vector<std::string> overrides;  // as given (summary.json)
   std::string search_space, assist_law;
   std::uint64_t seed = 0;
   exo::core::RunReport exec;
   // The paper's figures (convergence; ASSIST cycles after it, tracking error = θh − θe as in the
   // paper's plots) and the learner's counters, computed once from the logs below.
   StrategyFigures fig;
-  double frac_force_within_2n = 0.0;  // share of logged ASSIST samples with |F_int| <= 2 N
   std::uint64_t allocations_in_loop = 0;
   std::uint64_t telemetry_dropped = 0;
   std::uint64_t reports_dropped = 0;
