@@ -61,6 +61,7 @@ void AssistTick::start(const SensorFrame& first) noexcept {
   afo_.reset(cfg_.omega0_rad_s);
   dmp_.reset(th, first.human[0].velocity_rad_s);
   ctl_.reset(first.joints[0].angle_rad, first.joints[0].velocity_rad_s);
+  tde_idle_ = false;
   vel_.reset(first.joints[0].angle_rad, first.joints[0].velocity_rad_s);
   ref_angle_.reset(th);
   ref_vel_.reset(first.human[0].velocity_rad_s);
@@ -247,8 +248,15 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   //    human motion), so a candidate trajectory never pushes the leg while it is being scored.
   double tau = 0.0;
   double th_x = d.y, dth_x = d.yd;  // what eq. (5) compares the human with
+  // TDE resuming after ticks without it (ASSIST under SAC, then a relearn): its position history
+  // and fractional memory are from before, and the first step would read a spurious q̈ from
+  // them (a torque transient on the leg at every relearn of the SAC baseline). A bumpless restart
+  // from the present motion and the torque applied last tick instead.
+  const bool sac = mode_ == Mode::kAssist && cfg_.protocol.law == AssistLaw::kSac;
+  if (!sac && tde_idle_) ctl_.reset(qe, dqe, last_tau_);
+  tde_idle_ = sac;
   if (mode_ == Mode::kAssist) {
-    if (cfg_.protocol.law == AssistLaw::kSac) {
+    if (sac) {
       ddtheta_e_ += a * ((dqe - prev_dtheta_e_) / dt - ddtheta_e_);
       tau = sac_.step(qe, dqe, ddtheta_e_);
     } else {

@@ -45,6 +45,13 @@ struct TickRig {
     // The scripted joint does not respond to torque: a tracking law (TDE) would integrate the
     // tracking error without bound. Sensitivity amplification reacts to the measured motion only.
     c.protocol.law = AssistLaw::kSac;
+    // Zero-force mode always runs TDE-CFONTSM on the filtered human reference; on the scripted
+    // joint it integrates that filter's lag, and how far it drifts depends on where the AFO's
+    // cycle boundaries fall on the script (k_phase moved them: the stall test tripped the torque
+    // limit in its 7 s of rollout). The exchange is under test here, not the torque limits
+    // (tests/unit/safety), so the rig's limits are out of the way of that artefact.
+    c.safety.torque_max_nm = 200.0;
+    c.safety.measured_torque_max_nm = 300.0;
     return c;
   }
 

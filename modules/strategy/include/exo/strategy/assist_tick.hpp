@@ -117,6 +117,7 @@ class AssistTick {
   exo::primitives::DmpPolicy last_assist_policy_{};
   std::uint32_t last_assist_id_ = 0;
   bool have_assist_policy_ = false;
+  bool tde_idle_ = false;  // the last tick ran SAC, not TDE-CFONTSM (reset on resuming)
   double sum_sq_track_ = 0.0, sum_sq_force_ = 0.0, max_abs_force_ = 0.0;
   std::uint32_t cycle_ticks_ = 0;
   double th_min_ = 1e300, th_max_ = -1e300;
