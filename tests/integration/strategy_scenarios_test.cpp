@@ -36,7 +36,10 @@ void run(const Expect& e) {
 }
 }  // namespace
 
-// paper_sim: 48 cycles / 9 updates, 0.80°, 0.61 N (seed 1; 10 seeds: 0.72 ± 0.15°).
+// paper_sim: 48 cycles / 9 updates, 0.80°, 0.61 N (seed 1; 10 seeds: 0.72 ± 0.16°).
 TEST(StrategyScenarios, PaperSimulation) { run({"paper_sim.toml", 20, 1.1, 0.9}); }
-TEST(StrategyScenarios, Experiment1At0p1Hz) { run({"exp1_0p1hz.toml", 60, 2.6, 2.0}); }
-TEST(StrategyScenarios, Experiment2At0p2Hz) { run({"exp2_0p2hz.toml", 60, 3.3, 2.5}); }
+// The experiments (wearer ± 3 %) are held to the paper's own figures: updates 38 / 40, RMS
+// 1.43° / 1.95°, RMS F_int 1.05 / 1.49 N. Measured: exp1 seed 11 2 updates, 0.80°, 0.59 N
+// (10 seeds 0.96 ± 0.18°); exp2 seed 12 17 updates, 1.35°, 1.00 N (10 seeds 1.09 ± 0.16°).
+TEST(StrategyScenarios, Experiment1At0p1Hz) { run({"exp1_0p1hz.toml", 38, 1.43, 1.05}); }
+TEST(StrategyScenarios, Experiment2At0p2Hz) { run({"exp2_0p2hz.toml", 40, 1.95, 1.49}); }

@@ -69,7 +69,8 @@ void write_sim_outputs(const SimRunOptions& opt, const SimRunResult& r) {
       << paper(p ? p->rms_force : "") << " |\n"
       << "| max abs F_int after convergence [N] | " << r.fig.max_abs_force_after_convergence_n
       << " | " << paper(p ? p->force_band : "") << " |\n"
-      << "| ASSIST cycles after convergence | " << r.fig.assist_cycles << " | |\n"
+      << "| ASSIST cycles after convergence (peak abs F_int within ±2 N) | " << r.fig.assist_cycles
+      << " (" << r.fig.assist_cycles_within_2n << ") | |\n"
       << "| relearn events | " << r.fig.learner.relearn_events << " | |\n"
       << "| rollouts run / refused by screening / over force bound | " << r.fig.learner.rollouts_run
       << " / " << r.fig.learner.rollouts_rejected << " / " << r.fig.learner.rollouts_unsafe_run

@@ -117,6 +117,7 @@ StrategyFigures strategy_figures(const exo::strategy::LearnerStats& stats,
     r.max_abs_force_after_convergence_n =
         std::max(r.max_abs_force_after_convergence_n, rep.max_abs_force_n);
     ++r.assist_cycles;
+    if (rep.max_abs_force_n <= kForceBandN) ++r.assist_cycles_within_2n;
   }
   if (n > 0.0) {
     r.rms_tracking_deg = std::sqrt(ss_track / n) * kRadToDeg;
@@ -142,6 +143,7 @@ void write_strategy_json_fields(std::ostream& o, const StrategyFigures& r) {
     << "  \"rms_force_n\": " << r.rms_force_n << ",\n"
     << "  \"max_abs_force_after_convergence_n\": " << r.max_abs_force_after_convergence_n << ",\n"
     << "  \"assist_cycles_after_convergence\": " << r.assist_cycles << ",\n"
+    << "  \"assist_cycles_within_2n\": " << r.assist_cycles_within_2n << ",\n"
     << "  \"tracking_error_definition\": \"RMS of theta_h - theta_e (human minus exoskeleton knee "
        "angle) over all ASSIST cycles after the first convergence\",\n"
     << "  \"afo_mean_freq_hz\": " << r.mean_freq_hz << ",\n"

@@ -19,9 +19,10 @@ constexpr Num kPhase{"k_phase",
                      "1/rad",
                      0.0,
                      10.0,
-                     1.0,
-                     "phase steering toward the fundamental's anchor (time constant 1/k_phase rad)",
-                     "design default, tuned on Fukuchi knee cycles (docs/gait.md)"};
+                     0.25,
+                     "phase steering toward the fundamental's anchor (time constant 1/k_phase rad, "
+                     "0.64 cycle at 0.25)",
+                     "tuned in closed loop on exp1/exp2 with a varying wearer (docs/gait.md)"};
 constexpr Num kFreq{"k_freq",
                     "-",
                     0.01,

@@ -60,6 +60,7 @@ exo::strategy::LearnerConfig learner_config(const FirmwareConfig& fc,
 
 // The paper's figures from the learner's logs: the first convergence (cycles and updates until
 // R < η) and the ASSIST cycles after it (tracking error θh − θe, interaction force).
+inline constexpr double kForceBandN = 2.0;  // paper §IV-C, Fig. 10: F_int within [-2, 2] N
 struct StrategyFigures {
   exo::strategy::LearnerStats learner;
   bool converged = false;
@@ -67,6 +68,9 @@ struct StrategyFigures {
   std::uint64_t cycles_to_converge = 0;
   std::uint32_t updates = 0;
   std::uint64_t assist_cycles = 0;
+  // ASSIST cycles after convergence whose peak |F_int| stayed within the paper's Fig. 10 band
+  // (±2 N, kForceBandN): how often the band held, beside the single worst instant.
+  std::uint64_t assist_cycles_within_2n = 0;
   double rms_tracking_deg = 0.0;
   double rms_force_n = 0.0;
   double max_abs_force_after_convergence_n = 0.0;

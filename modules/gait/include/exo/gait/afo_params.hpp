@@ -14,7 +14,7 @@ inline constexpr std::size_t kMaxHarmonics = 8;
 struct AfoParams {
   double dt_s = 0.001;
   std::size_t n_harmonics = 6;
-  double k_phase = 1.0;         // phase steering toward the fundamental's anchor, per rad
+  double k_phase = 0.25;        // phase steering toward the fundamental's anchor, per rad
   double k_freq = 0.125;        // relaxation of omega toward each window's measurement
   double max_phase_rate = 0.5;  // |dphi/dt / omega - 1| bound of the steering
   double amp_floor_rad = 0.05;  // steering/frequency/lock need a fundamental above this
