@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "command.hpp"
 #include "exo/learning/train_pipeline.hpp"
@@ -78,6 +80,10 @@ int cmd_train(int argc, char** argv) {
   app.add_option("--out", out, "model file to write")->capture_default_str();
   app.add_option("--sweep-latent", sweep, "latent sizes for Table I, e.g. 2,4,6,8,10");
   app.add_flag("--quiet", quiet, "no progress display");
+  std::vector<std::string> overrides;
+  app.add_option("--set", overrides,
+                 "override a training key, section.key=value in TOML syntax (repeatable; paths "
+                 "stay relative to the config file), e.g. --set 'demos.trials=\"T01,T05,T08\"'");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -85,6 +91,7 @@ int cmd_train(int argc, char** argv) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   auto doc = exo::cfg::Document::load(config);
+  for (const auto& o : overrides) doc.set(o);
   auto root = doc.root();
   const el::TrainParams params = el::load_train(root);
   const auto L = parse_list(sweep);
