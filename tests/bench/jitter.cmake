@@ -5,6 +5,15 @@
 if(EXO_BUILD_BENCH)
   add_executable(exo_bench_jitter ${CMAKE_CURRENT_LIST_DIR}/jitter_bench.cpp)
   target_link_libraries(exo_bench_jitter PRIVATE exo_core CLI11::CLI11 exo_options)
+  # Its interface (issue #2): the last line is the agreed JSON, every set gets the same samples.
+  # Figures are not gated. Without cyclictest the script exits 77 and ctest reports a skip.
+  add_test(NAME JitterBench.LastLineIsTheAgreedJson
+           COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/check_jitter_json.sh $<TARGET_FILE:exo_bench_jitter>)
+  add_test(NAME JitterBench.NullArmAddsASecondCyclictestSet
+           COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/check_jitter_json.sh $<TARGET_FILE:exo_bench_jitter>
+                   --null)
+  set_tests_properties(JitterBench.LastLineIsTheAgreedJson JitterBench.NullArmAddsASecondCyclictestSet
+                       PROPERTIES LABELS timing SKIP_RETURN_CODE 77 TIMEOUT 60 RUN_SERIAL TRUE)
   exo_add_bench(exo_bench_executive SOURCES ${CMAKE_CURRENT_LIST_DIR}/executive_bench.cpp
                 LIBS exo_core benchmark::benchmark_main)
 endif()

@@ -18,6 +18,11 @@
 //   --bare          a bare clock_nanosleep loop on a fresh thread of this process;
 //   --bare-process  the same loop in a forked single-threaded child;
 //   --vs-bare       ours against the bare thread loop (in the slots of cyclictest).
+// The reference's own spread, in the same run:
+//   --null          a third set of slices runs cyclictest again; the JSON adds "null" and
+//                   null_ratio_* (second cyclictest set / first). ours/cyclictest can only be
+//                   read against how far cyclictest/cyclictest strays (docs/executive.md,
+//                   session 5: on this VM as far as ours).
 // If ours matches --bare, the executive's code adds nothing over the plain system calls; what is
 // left against cyclictest then belongs to the process the loop runs in (docs/executive.md).
 #include <sched.h>
@@ -246,8 +251,9 @@ int main(int argc, char** argv) {
   bool bare = false;
   bool bare_process = false;
   bool vs_bare = false;
+  bool null_arm = false;
   double phase = ExecutiveConfig{}.deadline_phase;
-  app.add_option("--seconds", seconds, "total measuring time (half ours, half cyclictest)")
+  app.add_option("--seconds", seconds, "total measuring time, split equally between the sets")
       ->check(CLI::Range(1.0, 36000.0));
   app.add_option("--slices", slices,
                  "number of alternating slices (even); 0 = 2 per second, at least 10");
@@ -274,9 +280,14 @@ int main(int argc, char** argv) {
                "control: the bare loop in a forked single-threaded child in the slots of ours");
   app.add_flag("--vs-bare", vs_bare,
                "control: the bare thread loop instead of cyclictest as the reference");
+  app.add_flag("--null", null_arm,
+               "add a second cyclictest set: null_ratio_* = cyclictest / cyclictest in the same "
+               "run, the spread any ratio here has by chance");
   CLI11_PARSE(app, argc, argv);
-  if (slices <= 0) slices = std::max(10, static_cast<int>(2 * seconds));
-  if (slices % 2 != 0) ++slices;
+  // Slices come in groups: pairs (ours, reference), or with --null triples in all six orders.
+  const int group = null_arm ? 3 : 2;
+  if (slices <= 0) slices = std::max(null_arm ? 18 : 10, static_cast<int>(2 * seconds));
+  if (slices % group != 0) slices += group - slices % group;
 
   const std::int64_t interval_ns = static_cast<std::int64_t>(interval_us) * 1000;
   const auto loops = static_cast<std::uint64_t>(seconds * 1e6 / interval_us / slices);
@@ -290,17 +301,24 @@ int main(int argc, char** argv) {
       cpu >= 0 ? ("both on CPU " + std::to_string(cpu)).c_str() : "unpinned",
       aa ? "cyclictest (--aa: in the slots of ours)" : "ours");
 
-  JitterStats ours, cyc;
-  std::uint64_t ours_over = 0, cyc_over = 0;
+  JitterStats ours, cyc, nul;
+  std::uint64_t ours_over = 0, cyc_over = 0, nul_over = 0;
   // Per pair of adjacent slices (one of each): p50 and p99 ratios. A host pause of a few ms that
   // lands in one slice moves the pooled p99 of that side; the median over pairs is robust to it.
-  std::vector<double> pair_p50, pair_p99;
-  JitterSummary pair_ours{}, pair_cyc{};
+  std::vector<double> pair_p50, pair_p99, null_p99;
+  JitterSummary pair_ours{}, pair_cyc{}, pair_nul{};
+  // Slot roles: 0 = ours (or its control), 1 = the reference, 2 = the null set (cyclictest).
+  static constexpr int kOrders[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1},
+                                        {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
   for (int s = 0; s < slices; ++s) {
-    // Alternate which one goes first in each pair, so neither always follows the other.
-    const bool ours_turn = ((s / 2) % 2 == 0) ? (s % 2 == 0) : (s % 2 == 1);
+    // Alternate which one goes first in each group, so none always follows another.
+    const int role = null_arm ? kOrders[(s / 3) % 6][s % 3]
+                     : (((s / 2) % 2 == 0) ? (s % 2 == 0) : (s % 2 == 1)) ? 0
+                                                                          : 1;
+    const bool ours_turn = role == 0;
     JitterStats slice;
-    SliceResult r = !ours_turn && vs_bare ? run_bare(loops, prio, interval_ns, cpu, slice)
+    SliceResult r = role == 2 ? run_cyclictest(exe, loops, prio, interval_ns, cpu, slice)
+                    : !ours_turn && vs_bare ? run_bare(loops, prio, interval_ns, cpu, slice)
                     : !ours_turn || aa ? run_cyclictest(exe, loops, prio, interval_ns, cpu, slice)
                     : bare_process     ? run_bare_process(loops, prio, interval_ns, cpu, slice)
                     : bare             ? run_bare(loops, prio, interval_ns, cpu, slice)
@@ -310,16 +328,20 @@ int main(int argc, char** argv) {
                    ours_turn ? "executive" : exe.c_str());
       return 1;
     }
-    (ours_turn ? ours : cyc).merge(slice);
-    (ours_turn ? pair_ours : pair_cyc) = slice.summary();
-    if (s % 2 == 1 && pair_cyc.p50_us > 0 && pair_cyc.p99_us > 0) {
+    JitterStats* const set[3] = {&ours, &cyc, &nul};
+    JitterSummary* const last[3] = {&pair_ours, &pair_cyc, &pair_nul};
+    std::uint64_t* const over[3] = {&ours_over, &cyc_over, &nul_over};
+    set[role]->merge(slice);
+    *last[role] = slice.summary();
+    *over[role] += r.overruns;
+    if (s % group == group - 1 && pair_cyc.p50_us > 0 && pair_cyc.p99_us > 0) {
       pair_p50.push_back(pair_ours.p50_us / pair_cyc.p50_us);
       pair_p99.push_back(pair_ours.p99_us / pair_cyc.p99_us);
+      if (null_arm) null_p99.push_back(pair_nul.p99_us / pair_cyc.p99_us);
     }
-    (ours_turn ? ours_over : cyc_over) += r.overruns;
-    std::printf("slice %2d %-10s %s  overruns %llu  %s\n", s, ours_turn ? "ours" : "cyclictest",
-                slice.line().c_str(), static_cast<unsigned long long>(r.overruns),
-                r.placement.c_str());
+    static constexpr const char* kRole[3] = {"ours", "cyclictest", "cyclictest2"};
+    std::printf("slice %2d %-11s %s  overruns %llu  %s\n", s, kRole[role], slice.line().c_str(),
+                static_cast<unsigned long long>(r.overruns), r.placement.c_str());
     std::fflush(stdout);
   }
 
@@ -340,15 +362,30 @@ int main(int argc, char** argv) {
               ratio(a.p50_us, b.p50_us).c_str(), ratio(a.p99_us, b.p99_us).c_str(),
               ratio(a.p999_us, b.p999_us).c_str(), ratio(a.max_us, b.max_us).c_str());
   const double m50 = median(pair_p50), m99 = median(pair_p99);
-  std::printf("median over %zu slice pairs of ours/cyclictest: p50 %s  p99 %s\n", pair_p99.size(),
-              ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str());
+  std::printf("median over %zu slice %s of ours/cyclictest: p50 %s  p99 %s\n", pair_p99.size(),
+              null_arm ? "triples" : "pairs", ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str());
+  std::string null_json;
+  if (null_arm) {
+    const JitterSummary n = nul.summary();
+    std::printf("cyclictest2: %s  overruns %llu\n", nul.line().c_str(),
+                static_cast<unsigned long long>(nul_over));
+    std::printf("null ratio cyclictest2/cyclictest: p50 %s  p99 %s  p99.9 %s  max %s\n",
+                ratio(n.p50_us, b.p50_us).c_str(), ratio(n.p99_us, b.p99_us).c_str(),
+                ratio(n.p999_us, b.p999_us).c_str(), ratio(n.max_us, b.max_us).c_str());
+    null_json = ",\"null\":" + dist_json(nul, nul_over) +
+                ",\"null_ratio_p50\":" + ratio(n.p50_us, b.p50_us) +
+                ",\"null_ratio_p99\":" + ratio(n.p99_us, b.p99_us) +
+                ",\"null_ratio_p999\":" + ratio(n.p999_us, b.p999_us) +
+                ",\"null_ratio_max\":" + ratio(n.max_us, b.max_us) +
+                ",\"pair_median_null_ratio_p99\":" + ratio(median(null_p99), 1.0);
+  }
   std::printf(
       "{\"ours\":%s,\"cyclictest\":%s,\"ratio_p50\":%s,\"ratio_p99\":%s,\"ratio_p999\":%s,"
       "\"ratio_max\":%s,\"pairs\":%zu,\"pair_median_ratio_p50\":%s,"
-      "\"pair_median_ratio_p99\":%s}\n",
+      "\"pair_median_ratio_p99\":%s%s}\n",
       dist_json(ours, ours_over).c_str(), dist_json(cyc, cyc_over).c_str(),
       ratio(a.p50_us, b.p50_us).c_str(), ratio(a.p99_us, b.p99_us).c_str(),
       ratio(a.p999_us, b.p999_us).c_str(), ratio(a.max_us, b.max_us).c_str(), pair_p99.size(),
-      ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str());
+      ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str(), null_json.c_str());
   return 0;
 }
