@@ -33,6 +33,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -252,6 +253,7 @@ int main(int argc, char** argv) {
   bool bare_process = false;
   bool vs_bare = false;
   bool null_arm = false;
+  double settle_ms = 0.0;
   double phase = ExecutiveConfig{}.deadline_phase;
   app.add_option("--seconds", seconds, "total measuring time, split equally between the sets")
       ->check(CLI::Range(1.0, 36000.0));
@@ -283,6 +285,10 @@ int main(int argc, char** argv) {
   app.add_flag("--null", null_arm,
                "add a second cyclictest set: null_ratio_* = cyclictest / cyclictest in the same "
                "run, the spread any ratio here has by chance");
+  app.add_option("--settle-ms", settle_ms,
+                 "sleep between slices, so what one slice leaves behind (a process's exit) has "
+                 "finished before the next starts")
+      ->check(CLI::Range(0.0, 10000.0));
   CLI11_PARSE(app, argc, argv);
   // Slices come in groups: pairs (ours, reference), or with --null triples in all six orders.
   const int group = null_arm ? 3 : 2;
@@ -316,6 +322,9 @@ int main(int argc, char** argv) {
                      : (((s / 2) % 2 == 0) ? (s % 2 == 0) : (s % 2 == 1)) ? 0
                                                                           : 1;
     const bool ours_turn = role == 0;
+    if (settle_ms > 0 && s > 0) {
+      std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(settle_ms * 1e3)));
+    }
     JitterStats slice;
     SliceResult r = role == 2 ? run_cyclictest(exe, loops, prio, interval_ns, cpu, slice)
                     : !ours_turn && vs_bare ? run_bare(loops, prio, interval_ns, cpu, slice)
