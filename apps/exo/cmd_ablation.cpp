@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "exo/firmware/json_escape.hpp"
 #include "exo/firmware/sim_run.hpp"
 
 namespace {
@@ -60,8 +61,12 @@ int cmd_ablation(int argc, char** argv) {
   }
   std::filesystem::create_directories(out);
   std::ofstream js(std::filesystem::path(out) / "ablation.json");
-  js << "{\n  \"scenario\": \"" << scenario << "\",\n  \"seeds\": " << seeds
-     << ",\n  \"variants\": [\n";
+  js << "{\n  \"scenario\": \"" << exo::firmware::json_escape(scenario)
+     << "\",\n  \"overrides\": [";
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    js << (i > 0 ? ", " : "") << '"' << exo::firmware::json_escape(overrides[i]) << '"';
+  }
+  js << "],\n  \"seeds\": " << seeds << ",\n  \"variants\": [\n";
   std::ofstream md(std::filesystem::path(out) / "ablation.md");
   md << "| variant | converged | cycles to converge | RMS θh−θe [deg] | RMS F_int [N] | "
         "max abs F_int [N] | rollouts refused by screening / run | rollouts over force bound / "
@@ -131,7 +136,9 @@ int cmd_ablation(int argc, char** argv) {
   std::fprintf(stderr, "\n");
   md << "\nMean ± sd over the converged seeds (tracking and force over the ASSIST cycles after "
         "convergence; — when no seed converged). Scenario "
-     << scenario << ", " << seeds << " seeds.\n";
+     << scenario << ", " << seeds << " seeds";
+  for (const auto& o : overrides) md << ", --set " << o;
+  md << ".\n";
   md.close();
   csv.close();
   std::string cmd = "/usr/bin/python3 '";  // appended: see sim_outputs.cpp (GCC 12 false positive)

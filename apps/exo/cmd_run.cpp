@@ -36,6 +36,7 @@
 #include "exo/core/config.hpp"
 #include "exo/core/executive.hpp"
 #include "exo/firmware/firmware_task.hpp"
+#include "exo/firmware/json_escape.hpp"
 #include "exo/firmware/learner_task.hpp"
 #include "exo/firmware/strategy_setup.hpp"
 #include "exo/firmware/tick_csv.hpp"
@@ -167,14 +168,7 @@ class UdpTask final : public core::BackgroundTask {
   std::size_t batch_;
 };
 
-std::string json_escape(std::string_view s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) >= 0x20) o += c;
-  }
-  return o;
-}
+using firmware::json_escape;
 
 int cmd_run(int argc, char** argv) {
   CLI::App app{"run the firmware loop on a HAL backend"};

@@ -15,6 +15,7 @@
 #include "exo/core/virtual_clock.hpp"
 #include "exo/firmware/firmware_config.hpp"
 #include "exo/firmware/firmware_task.hpp"
+#include "exo/firmware/json_escape.hpp"
 #include "exo/firmware/learner_task.hpp"
 #include "exo/firmware/replay_log.hpp"
 #include "exo/firmware/strategy_setup.hpp"
@@ -43,16 +44,6 @@ ScenarioFile load_scenario(const std::filesystem::path& file,
   s.sim = exo::sim::load_sim_scenario(root);
   root.finish();
   return s;
-}
-
-// For the --set strings in summary.json (TOML string values carry quotes).
-std::string json_escape(std::string_view v) {
-  std::string o;
-  for (const char c : v) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o;
 }
 
 exo::strategy::SearchSpace parse_space(const std::string& v) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <initializer_list>
 #include <string>
 
 namespace {
@@ -12,9 +13,11 @@ constexpr exo::cfg::Num kAlpha{"alpha", "-", 0.01, 0.99, 0.8, "fractional order"
 constexpr exo::cfg::Int kN{"n", "-", 1, 100, 25, "basis count"};
 constexpr exo::cfg::Str kMethod{"method", "bdf", "integrator", "bdf|adams"};
 
-std::string error_of(const std::string& text) {
+// The error the loaders raise on `text`, after the --set assignments `sets` (empty: none).
+std::string error_of(const std::string& text, std::initializer_list<const char*> sets = {}) {
   try {
     auto doc = Document::parse(text, "test.toml");
+    for (const char* a : sets) doc.set(a);
     auto root = doc.root();
     auto s = root.section("ctl", true);
     (void)s.get(kAlpha);
@@ -89,26 +92,6 @@ TEST(Config, SchemaRecorderListsEverySpec) {
   EXPECT_NE(rec.markdown().find("paper Table II"), std::string::npos);
 }
 
-namespace {
-// The error the loaders raise on `text` after the --set assignments (empty: none).
-std::string error_with_set(const std::string& text, std::initializer_list<const char*> sets) {
-  try {
-    auto doc = Document::parse(text, "test.toml");
-    for (const char* a : sets) doc.set(a);
-    auto root = doc.root();
-    auto s = root.section("ctl", true);
-    (void)s.get(kAlpha);
-    (void)s.get(kN);
-    (void)s.get(kMethod);
-    s.finish();
-    root.finish();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
-}  // namespace
-
 TEST(ConfigSet, ReplacesAFileValueAndAddsAnAbsentKey) {
   auto doc = Document::parse("[ctl]\nalpha = 0.5\n", "t.toml");
   doc.set("ctl.alpha=0.25");
@@ -127,17 +110,17 @@ TEST(ConfigSet, CreatesAMissingTable) {
 }
 
 TEST(ConfigSet, ValidatedLikeTheFileAndNamedByItsOwnLabel) {
-  const auto range = error_with_set("[ctl]\n", {"ctl.alpha=1.5"});
+  const auto range = error_of("[ctl]\n", {"ctl.alpha=1.5"});
   EXPECT_NE(range.find("--set ctl.alpha"), std::string::npos) << range;
   EXPECT_NE(range.find("[0.01, 0.99]"), std::string::npos) << range;
   EXPECT_EQ(range.find("test.toml"), std::string::npos) << "points at the file, not the --set";
-  const auto unknown = error_with_set("[ctl]\n", {"ctl.alpah=0.5"});
+  const auto unknown = error_of("[ctl]\n", {"ctl.alpah=0.5"});
   EXPECT_NE(unknown.find("unknown key 'ctl.alpah'"), std::string::npos) << unknown;
-  const auto type = error_with_set("[ctl]\n", {"ctl.method=3"});
+  const auto type = error_of("[ctl]\n", {"ctl.method=3"});
   EXPECT_NE(type.find("--set ctl.method"), std::string::npos) << type;
   // A file value that the override replaced is no longer checked; the file's others still are.
-  EXPECT_EQ(error_with_set("[ctl]\nalpha = 5.0\n", {"ctl.alpha=0.5"}), "");
-  const auto file = error_with_set("[ctl]\nalpha = 5.0\n", {"ctl.n=2"});
+  EXPECT_EQ(error_of("[ctl]\nalpha = 5.0\n", {"ctl.alpha=0.5"}), "");
+  const auto file = error_of("[ctl]\nalpha = 5.0\n", {"ctl.n=2"});
   EXPECT_NE(file.find("test.toml:2"), std::string::npos) << file;
 }
 
