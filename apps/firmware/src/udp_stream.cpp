@@ -34,6 +34,7 @@ constexpr Signal kSignals[] = {
     {"phase", [](const TickRecord& r) { return r.phase; }},
     {"freq", [](const TickRecord& r) { return r.freq; }},
     {"amp", [](const TickRecord& r) { return r.amp; }},
+    {"amp_scale", [](const TickRecord& r) { return r.amp_scale; }},
     {"cost", [](const TickRecord& r) { return r.cost; }},
     {"mode", [](const TickRecord& r) { return static_cast<double>(r.mode); }},
     {"safety", [](const TickRecord& r) { return static_cast<double>(r.safety); }},

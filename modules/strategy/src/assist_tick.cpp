@@ -47,6 +47,7 @@ AssistTick::AssistTick(const AssistConfig& cfg, Channels& ch)
       ch_(ch),
       afo_(cfg.afo),
       dmp_(cfg.dmp),
+      amp_(cfg.protocol.amplitude),
       ctl_(cfg.control),
       sac_(cfg.sac),
       vel_(cfg.velocity),
@@ -60,6 +61,7 @@ void AssistTick::start(const SensorFrame& first) noexcept {
   const double th = first.human[0].angle_rad;
   afo_.reset(cfg_.omega0_rad_s);
   dmp_.reset(th, first.human[0].velocity_rad_s);
+  amp_.reset();
   ctl_.reset(first.joints[0].angle_rad, first.joints[0].velocity_rad_s);
   tde_idle_ = false;
   vel_.reset(first.joints[0].angle_rad, first.joints[0].velocity_rad_s);
@@ -138,7 +140,9 @@ void AssistTick::refuse(const PolicyMsg& m, Refusal why, std::uint64_t tick) noe
 void AssistTick::take_next_policy(std::uint64_t tick) noexcept {
   PolicyMsg m;
   if (!ch_.policies.try_pop(m)) return;  // keep the running policy
-  if (!policy_acceptable(m.policy)) {
+  // The scale range must contain 1 (NaN fails both comparisons): a corrupted range is refused
+  // like corrupted weights; the tracker clamps it to its own range anyway.
+  if (!policy_acceptable(m.policy) || !(m.scale_lo <= 1.0) || !(m.scale_hi >= 1.0)) {
     ++rejected_policies_;  // the running policy (or the zero-force law) stays
     refuse(m, Refusal::kUnacceptable, tick);
     return;
@@ -165,6 +169,7 @@ void AssistTick::take_next_policy(std::uint64_t tick) noexcept {
     mode_ = m.mode;
   }
   dmp_.set_policy(m.policy);
+  amp_.set_limits(m.scale_lo, m.scale_hi);
   // The first trajectory starts from where the wearer is (bumpless): until then the DMP had no
   // policy and its state says nothing.
   if (!have_policy_) dmp_.reset(ref_angle_now_, ref_vel_now_);
@@ -172,6 +177,8 @@ void AssistTick::take_next_policy(std::uint64_t tick) noexcept {
   policy_id_ = m.id;
   if (mode_ == Mode::kAssist) {
     last_assist_policy_ = m.policy;
+    last_assist_scale_lo_ = m.scale_lo;
+    last_assist_scale_hi_ = m.scale_hi;
     last_assist_id_ = m.id;
     have_assist_policy_ = true;
   }
@@ -193,6 +200,7 @@ void AssistTick::on_learner_stall(std::uint64_t tick) noexcept {
   }
   if (have_assist_policy_ && safety_.request(exo::core::SafetyState::kAssist)) {
     dmp_.set_policy(last_assist_policy_);
+    amp_.set_limits(last_assist_scale_lo_, last_assist_scale_hi_);
     policy_id_ = last_assist_id_;
     mode_ = Mode::kAssist;
   } else {
@@ -231,7 +239,16 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   }
   // 2. Desired trajectory at the AFO phase.
   const double omega = kTwoPi * afo_.frequency_hz();
-  const exo::primitives::DmpState d = dmp_.step(afo_.phase(), omega);
+  exo::primitives::DmpState d = dmp_.step(afo_.phase(), omega);
+  //    Scaled about the goal to the wearer's present amplitude (exo/gait/amplitude_tracker.hpp):
+  //    both the trajectory a rollout is scored with and the one ASSIST tracks.
+  if (have_policy_) {
+    const double g = dmp_.policy().goal;
+    const double r = amp_.update(d.y - g, th - g, afo_.frequency_hz(), dt);
+    d.y = g + r * (d.y - g);
+    d.yd *= r;
+    d.ydd *= r;
+  }
 
   // TDE estimates the unknown dynamics from the torque applied on the previous tick. When the
   // HAL says the drive clipped the command (kSaturated), the torque it reports is what was really
@@ -339,6 +356,7 @@ void AssistTick::step(const SensorFrame& in, const TickInputs& ti, CommandFrame&
   rec.phase = afo_.phase();
   rec.freq = afo_.frequency_hz();
   rec.amp = afo_.amplitude();
+  rec.amp_scale = amp_.scale();
   rec.cost = r;
   rec.mode = static_cast<std::uint32_t>(mode_);
   rec.safety = static_cast<std::uint32_t>(st);

@@ -99,11 +99,41 @@ bool Learner::screen(const exo::primitives::DmpPolicy& p) const {
   return true;
 }
 
+void Learner::scale_limits(const exo::primitives::DmpPolicy& p, double& lo, double& hi) const {
+  lo = hi = 1.0;
+  const auto& amp = cfg_.protocol.amplitude;
+  if (!amp.enabled) return;
+  std::vector<double> y(kScreenSamples), yd(kScreenSamples);
+  dmp_.rollout(p, 2.0 * std::numbers::pi * feat_freq_, y, yd);
+  // The RT tick runs g + r (y − g) at velocity r ẏ for the tracked r; the envelope is a box in
+  // (θ, θ̇), so the feasible r form one interval around 1 (when 1 is feasible): bisect its ends.
+  auto feasible = [&](double r) {
+    for (std::size_t i = 0; i < kScreenSamples; ++i) {
+      if (!exo::core::within_envelope(cfg_.safety, p.goal + r * (y[i] - p.goal), r * yd[i], 0.0))
+        return false;
+    }
+    return true;
+  };
+  if (!feasible(1.0)) return;
+  auto bound = [&](double far) {
+    if (feasible(far)) return far;
+    double in = 1.0;
+    for (int k = 0; k < 30; ++k) {
+      const double mid = 0.5 * (in + far);
+      (feasible(mid) ? in : far) = mid;
+    }
+    return in;
+  };
+  lo = bound(amp.scale_min);
+  hi = bound(amp.scale_max);
+}
+
 void Learner::publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id) {
   PolicyMsg msg;
   msg.policy = p;
   msg.id = id;
   msg.mode = m;
+  scale_limits(p, msg.scale_lo, msg.scale_hi);
   if (m != Mode::kRollout) last_mode_msg_ = msg;
   // The ring holds a whole batch; a full ring means the RT side stopped consuming (fault): drop.
   (void)ch_.policies.try_push(msg);

@@ -2,6 +2,7 @@
 
 namespace exo::strategy {
 namespace {
+using exo::cfg::Bool;
 using exo::cfg::Int;
 using exo::cfg::Num;
 using exo::cfg::Str;
@@ -71,6 +72,36 @@ constexpr Num kSlew{"slew_fraction",
                     0.95,
                     0.5,
                     "torque steps limited to this fraction of safety.torque_rate_max_nm_s"};
+constexpr Bool kAmpOn{"amplitude_tracking", true,
+                      "scale the running DMP cycle online to the wearer's measured amplitude "
+                      "(false = the paper as written)",
+                      "not in the paper: docs/strategy.md (session 6)"};
+constexpr Num kAmpTau{"amplitude_tau_cycles",
+                      "cycles",
+                      0.01,
+                      2.0,
+                      0.1,
+                      "forgetting time constant of the amplitude tracker, in gait cycles",
+                      "tuned on exp1/exp2 (docs/strategy.md, session 6)"};
+constexpr Num kAmpPrior{"amplitude_prior_rad2",
+                        "rad^2",
+                        1e-6,
+                        1.0,
+                        1e-3,
+                        "weight of scale 1 in the tracker, in units of the window's mean "
+                        "(θd − goal)²: holds the scale while the window carries no amplitude"};
+constexpr Num kAmpMin{"amplitude_scale_min",
+                      "-",
+                      0.3,
+                      1.0,
+                      0.8,
+                      "lower clamp of the tracked scale (rollouts are screened at both clamps)"};
+constexpr Num kAmpMax{"amplitude_scale_max",
+                      "-",
+                      1.0,
+                      2.0,
+                      1.2,
+                      "upper clamp of the tracked scale (rollouts are screened at both clamps)"};
 }  // namespace
 
 ProtocolParams load_protocol(exo::cfg::Section& s) {
@@ -93,6 +124,11 @@ ProtocolParams load_protocol(exo::cfg::Section& s) {
   p.zero_force_filter_hz = s.get(kZfHz);
   p.slew_fraction = s.get(kSlew);
   p.policy_switch_delay_ticks = static_cast<std::uint32_t>(s.get(kSwitch));
+  p.amplitude.enabled = s.get(kAmpOn);
+  p.amplitude.tau_cycles = s.get(kAmpTau);
+  p.amplitude.prior_rad2 = s.get(kAmpPrior);
+  p.amplitude.scale_min = s.get(kAmpMin);
+  p.amplitude.scale_max = s.get(kAmpMax);
   s.finish();
   return p;
 }

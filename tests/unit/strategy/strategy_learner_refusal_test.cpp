@@ -2,10 +2,13 @@
 // reports. A rollout the RT refuses as unacceptable is an infeasible sample: it is redrawn (the
 // paper's safe exploration: invalid samples never run), and the PI²-CMA batch still completes.
 #include <algorithm>
+#include <cstdio>
 #include <limits>
 #include <map>
 
+#include "exo/core/safety_limits.hpp"
 #include "exo/learning/model.hpp"
+#include "exo/primitives/rhythmic_dmp.hpp"
 #include "exo/strategy/learner.hpp"
 #include "strategy_rig.hpp"
 
@@ -156,5 +159,55 @@ TEST(StrategyRefusedRollout, RefusalsAreNotLoggedAsGaitCycles) {
   EXPECT_EQ(g.learner->cycles().size(), n);
 }
 
+}  // namespace
+}  // namespace exo::strategy::test
+
+namespace exo::strategy::test {
+namespace {
+// Every published policy carries the range of amplitude scales the RT tick may apply to it
+// (PolicyMsg::scale_lo/hi). Where the range stops short of the tracker's own clamp, the scaled
+// cycle sits on the safety envelope's edge: inside at the bound, outside just beyond it.
+TEST(StrategyLearnerScale, PublishedRangeEndsWhereTheScaledCycleLeavesTheEnvelope) {
+  LearnerRig g;
+  const auto batch = g.first_batch();
+  ASSERT_FALSE(batch.empty());
+  const auto& amp = g.fc.assist.protocol.amplitude;
+  ASSERT_TRUE(amp.enabled);
+  const exo::primitives::RhythmicDmp dmp(g.fc.assist.dmp);
+  const auto& lim = g.fc.assist.safety;
+  std::size_t bound_by_envelope = 0, feasible = 0;
+  for (const auto& m : batch) {
+    EXPECT_LE(m.scale_lo, 1.0);
+    EXPECT_GE(m.scale_lo, amp.scale_min);
+    EXPECT_GE(m.scale_hi, 1.0);
+    EXPECT_LE(m.scale_hi, amp.scale_max);
+    std::vector<double> y(200), yd(200);
+    dmp.rollout(m.policy, 2.0 * std::numbers::pi * 1.0, y, yd);  // the rig's 1 Hz features
+    auto inside = [&](double r) {
+      for (std::size_t i = 0; i < y.size(); ++i) {
+        const double a = m.policy.goal + r * (y[i] - m.policy.goal);
+        if (!exo::core::within_envelope(lim, a, r * yd[i], 0.0)) return false;
+      }
+      return true;
+    };
+    if (!inside(1.0)) {  // the mean, rerun when no feasible sample was found: never scaled
+      EXPECT_EQ(m.scale_lo, 1.0);
+      EXPECT_EQ(m.scale_hi, 1.0);
+      continue;
+    }
+    ++feasible;
+    EXPECT_TRUE(inside(m.scale_lo));
+    EXPECT_TRUE(inside(m.scale_hi));
+    if (m.scale_hi < amp.scale_max) {
+      ++bound_by_envelope;
+      EXPECT_FALSE(inside(m.scale_hi + 1e-6)) << "the range stops short of the envelope";
+    }
+  }
+  // At 1 Hz the knee's velocity peak sits near the 6 rad/s limit: the envelope binds.
+  EXPECT_GT(bound_by_envelope, 0u);
+  EXPECT_GT(feasible, 0u);
+  std::printf("policies %zu, feasible at scale 1: %zu, range bound by the envelope: %zu\n",
+              batch.size(), feasible, bound_by_envelope);
+}
 }  // namespace
 }  // namespace exo::strategy::test

@@ -15,6 +15,7 @@
 #include "exo/core/frames.hpp"
 #include "exo/core/safety_supervisor.hpp"
 #include "exo/gait/afo_pool.hpp"
+#include "exo/gait/amplitude_tracker.hpp"
 #include "exo/learning/cycle_cost.hpp"
 #include "exo/primitives/rhythmic_dmp.hpp"
 #include "exo/strategy/channels.hpp"
@@ -86,6 +87,7 @@ class AssistTick {
   Channels& ch_;
   exo::gait::AfoPool afo_;
   exo::primitives::RhythmicDmp dmp_;
+  exo::gait::AmplitudeTracker amp_;  // online scale of the DMP cycle (protocol.amplitude_*)
   exo::control::TdeCfontsm ctl_;
   exo::control::SensitivityAmplification sac_;
   exo::control::VelocityEstimator vel_;
@@ -115,6 +117,7 @@ class AssistTick {
   bool stall_handled_ = false;
   // The last policy that ran in ASSIST: what a stalled learner falls back to.
   exo::primitives::DmpPolicy last_assist_policy_{};
+  double last_assist_scale_lo_ = 1.0, last_assist_scale_hi_ = 1.0;
   std::uint32_t last_assist_id_ = 0;
   bool have_assist_policy_ = false;
   bool tde_idle_ = false;  // the last tick ran SAC, not TDE-CFONTSM (reset on resuming)

@@ -118,6 +118,9 @@ class Learner {
   void finish_batch(std::uint64_t cycle);
   void enter_assist(std::uint64_t cycle, bool converged);
   bool screen(const exo::primitives::DmpPolicy& p) const;
+  // Range [lo, hi] ∋ 1 of amplitude scales the RT tick may apply to p (PolicyMsg::scale_lo/hi)
+  // with the scaled cycle inside the safety envelope; [1, 1] with tracking off.
+  void scale_limits(const exo::primitives::DmpPolicy& p, double& lo, double& hi) const;
   exo::primitives::DmpPolicy policy_from(std::span<const double> x) const;
   void publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id);
 

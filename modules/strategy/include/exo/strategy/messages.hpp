@@ -25,6 +25,10 @@ struct PolicyMsg {
   exo::primitives::DmpPolicy policy{};
   std::uint32_t id = 0;  // unique; echoed in the CycleReport so costs match rollouts
   Mode mode = Mode::kTransparent;
+  // Range of the tracked amplitude scale r (θd = g + r (y − g)) over which the learner found
+  // this cycle inside the safety envelope (Learner::scale_limits); [1, 1] = no scaling.
+  double scale_lo = 1.0;
+  double scale_hi = 1.0;
 };
 
 // What a CycleReport carries: a finished gait cycle, or a policy the RT side did not run.

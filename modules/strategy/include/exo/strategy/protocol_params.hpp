@@ -5,6 +5,7 @@
 #include <string>
 
 #include "exo/core/config.hpp"
+#include "exo/gait/amplitude_tracker.hpp"
 
 namespace exo::strategy {
 
@@ -50,6 +51,10 @@ struct ProtocolParams {
   double slew_fraction = 0.5;
   // Ticks after the cycle boundary at which the next policy is taken (learner answer time).
   std::uint32_t policy_switch_delay_ticks = 20;
+  // Online amplitude tracking of the running DMP cycle (exo/gait/amplitude_tracker.hpp): not in
+  // the paper, on by default (docs/strategy.md, session 6); enabled = false is the paper as
+  // written.
+  exo::gait::AmplitudeTrackerParams amplitude;
 };
 
 ProtocolParams load_protocol(exo::cfg::Section& s);  // contents of [protocol]
