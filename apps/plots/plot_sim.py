@@ -100,6 +100,18 @@ def main(out):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "force.png"), dpi=120)
     plt.close(fig)
+    if "amp_scale" in ticks:
+        # The tracked amplitude scale r (θd = g + r (y − g)) beside the wearer's cycle peaks.
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        ax.plot(t, ticks["amp_scale"], lw=0.6, label="tracked scale r")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("amplitude scale r [1]")
+        ax.set_title("Amplitude tracking of the DMP cycle")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "amplitude.png"), dpi=120)
+        plt.close(fig)
     print(f"plots written to {out}")
 
 

@@ -11,9 +11,10 @@
 namespace {
 struct Expect {
   const char* scenario;
-  std::uint32_t max_updates;  // paper: 18 / 38 / 40
-  double max_rms_deg;         // paper: 0.81 / 1.43 / 1.95
-  double max_rms_force_n;     // paper: — / 1.05 / 1.49
+  std::uint32_t max_updates;      // paper: 18 / 38 / 40
+  double max_rms_deg;             // paper: 0.81 / 1.43 / 1.95
+  double max_rms_force_n;         // paper: — / 1.05 / 1.49
+  double max_peak_force_n = 1e9;  // paper Fig. 10: exp1 within [-2, 2] N after convergence
 };
 
 void run(const Expect& e) {
@@ -30,16 +31,18 @@ void run(const Expect& e) {
   EXPECT_LT(r.fig.rms_tracking_deg, e.max_rms_deg) << e.scenario;
   EXPECT_GT(r.fig.rms_tracking_deg, 0.05) << "tracking error implausibly small: metric broken?";
   EXPECT_LT(r.fig.rms_force_n, e.max_rms_force_n) << e.scenario;
+  EXPECT_LE(r.fig.max_abs_force_after_convergence_n, e.max_peak_force_n) << e.scenario;
   EXPECT_EQ(r.allocations_in_loop, 0u);
   EXPECT_EQ(r.fig.learner.rollouts_unsafe_run, 0u);
   EXPECT_NE(r.safety_state, "SAFE_STOP") << r.fault_reason;
 }
 }  // namespace
 
-// paper_sim: 48 cycles / 9 updates, 0.80°, 0.61 N (seed 1; 10 seeds: 0.72 ± 0.16°).
+// paper_sim: 28 cycles / 5 updates, 0.77°, 0.58 N (seed 1; 10 seeds: 0.56 ± 0.12°).
 TEST(StrategyScenarios, PaperSimulation) { run({"paper_sim.toml", 20, 1.1, 0.9}); }
 // The experiments (wearer ± 3 %) are held to the paper's own figures: updates 38 / 40, RMS
-// 1.43° / 1.95°, RMS F_int 1.05 / 1.49 N. Measured: exp1 seed 11 2 updates, 0.80°, 0.59 N
-// (10 seeds 0.96 ± 0.18°); exp2 seed 12 17 updates, 1.35°, 1.00 N (10 seeds 1.09 ± 0.16°).
-TEST(StrategyScenarios, Experiment1At0p1Hz) { run({"exp1_0p1hz.toml", 38, 1.43, 1.05}); }
+// 1.43° / 1.95°, RMS F_int 1.05 / 1.49 N, and exp1's ±2 N band (Fig. 10). Measured with amplitude
+// tracking at η 0.5: exp1 seed 11 1 update, 0.58°, 0.43 N, peak 1.69 N (10 seeds 0.77 ± 0.12°,
+// peak 2.11 ± 0.25 N); exp2 seed 12 28 updates, 0.94°, 0.70 N (10 seeds 0.92 ± 0.18°).
+TEST(StrategyScenarios, Experiment1At0p1Hz) { run({"exp1_0p1hz.toml", 38, 1.43, 1.05, 2.0}); }
 TEST(StrategyScenarios, Experiment2At0p2Hz) { run({"exp2_0p2hz.toml", 40, 1.95, 1.49}); }
