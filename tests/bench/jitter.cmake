@@ -12,7 +12,12 @@ if(EXO_BUILD_BENCH)
   add_test(NAME JitterBench.NullArmAddsASecondCyclictestSet
            COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/check_jitter_json.sh $<TARGET_FILE:exo_bench_jitter>
                    --null)
+  # --fresh: ours in a re-exec'd child per slice; its histogram must come back whole.
+  add_test(NAME JitterBench.FreshRunsOursInAChildProcess
+           COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/check_jitter_json.sh $<TARGET_FILE:exo_bench_jitter>
+                   --fresh)
   set_tests_properties(JitterBench.LastLineIsTheAgreedJson JitterBench.NullArmAddsASecondCyclictestSet
+                       JitterBench.FreshRunsOursInAChildProcess
                        PROPERTIES LABELS timing SKIP_RETURN_CODE 77 TIMEOUT 60 RUN_SERIAL TRUE)
   exo_add_bench(exo_bench_executive SOURCES ${CMAKE_CURRENT_LIST_DIR}/executive_bench.cpp
                 LIBS exo_core benchmark::benchmark_main)

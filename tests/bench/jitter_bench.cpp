@@ -23,6 +23,9 @@
 //                   null_ratio_* (second cyclictest set / first). ours/cyclictest can only be
 //                   read against how far cyclictest/cyclictest strays (docs/executive.md,
 //                   session 5: on this VM as far as ours).
+// The same process state on both sides:
+//   --fresh         each slice of ours runs in a freshly exec'd copy of this bench (as each
+//                   cyclictest slice is a fresh process); the child prints cyclictest's -h format.
 // If ours matches --bare, the executive's code adds nothing over the plain system calls; what is
 // left against cyclictest then belongs to the process the loop runs in (docs/executive.md).
 #include <sched.h>
@@ -163,12 +166,8 @@ SliceResult run_bare_process(std::uint64_t loops, int prio, std::int64_t interva
 
 // Parses `cyclictest -h<N> -q -t1` output: "<us> <count>" rows, then "# Max Latencies: <us>",
 // "# Min Latencies: <us>", "# Histogram Overflows: <n>".
-SliceResult run_cyclictest(const std::string& exe, std::uint64_t loops, int prio,
-                           std::int64_t interval_ns, int cpu, JitterStats& acc) {
-  const std::string cmd = exe + " -p" + std::to_string(prio) + " -m -i" +
-                          std::to_string(interval_ns / 1000) + " -l" + std::to_string(loops) +
-                          " -h20000 -q -t1 --policy=fifo" +
-                          (cpu >= 0 ? " -a" + std::to_string(cpu) : std::string()) + " 2>/dev/null";
+// `cmd` is cyclictest itself or this bench re-executed as --slice-child (same output format).
+SliceResult read_histogram(const std::string& cmd, std::int64_t interval_ns, JitterStats& acc) {
   std::FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return {};
   JitterStats slice;
@@ -198,6 +197,57 @@ SliceResult run_cyclictest(const std::string& exe, std::uint64_t loops, int prio
   r.ok = true;
   r.overruns = slice.count_at_least_us(static_cast<std::uint64_t>(interval_ns / 1000));
   return r;
+}
+
+SliceResult run_cyclictest(const std::string& exe, std::uint64_t loops, int prio,
+                           std::int64_t interval_ns, int cpu, JitterStats& acc) {
+  const std::string cmd = exe + " -p" + std::to_string(prio) + " -m -i" +
+                          std::to_string(interval_ns / 1000) + " -l" + std::to_string(loops) +
+                          " -h20000 -q -t1 --policy=fifo" +
+                          (cpu >= 0 ? " -a" + std::to_string(cpu) : std::string()) + " 2>/dev/null";
+  return read_histogram(cmd, interval_ns, acc);
+}
+
+// --fresh: our executive in a freshly exec'd copy of this bench, one process per slice, as
+// cyclictest runs. Whatever state a long-lived process carries from slice to slice (its
+// mappings, threads, what earlier slices left) is then the same for both sides.
+SliceResult run_ours_fresh(std::uint64_t loops, int prio, std::int64_t interval_ns,
+                           double watchdog_ms, int cpu, double phase, JitterStats& acc) {
+  char self[4096] = {};
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) return {};
+  char args[256];
+  std::snprintf(args, sizeof args, " --slice-child %llu %d %lld %.9g %d %.9g",
+                static_cast<unsigned long long>(loops), prio, static_cast<long long>(interval_ns),
+                watchdog_ms, cpu, phase);
+  return read_histogram(std::string(self) + args + " 2>/dev/null", interval_ns, acc);
+}
+
+// The child of --fresh: one slice of run_ours, its histogram on stdout in cyclictest's -h
+// format ("<us> <count>" rows, then the "# Min/Max Latencies" and overflow lines).
+int slice_child(int argc, char** argv) {
+  if (argc != 8) return 2;
+  const auto loops = std::strtoull(argv[2], nullptr, 10);
+  const int prio = std::atoi(argv[3]);
+  const auto interval_ns = static_cast<std::int64_t>(std::strtoll(argv[4], nullptr, 10));
+  const double watchdog_ms = std::strtod(argv[5], nullptr);
+  const int cpu = std::atoi(argv[6]);
+  const double phase = std::strtod(argv[7], nullptr);
+  // Only the histogram may reach the pipe: whatever the executive prints goes to stderr.
+  const int out = dup(STDOUT_FILENO);
+  if (out < 0 || dup2(STDERR_FILENO, STDOUT_FILENO) < 0) return 1;
+  JitterStats st;
+  const SliceResult r = run_ours(loops, prio, interval_ns, watchdog_ms, cpu, phase, st);
+  std::fflush(stdout);
+  std::FILE* f = fdopen(out, "w");
+  if (f == nullptr || !r.ok) return 1;
+  const auto& bins = st.bins();
+  for (std::size_t us = 0; us < bins.size(); ++us) {
+    if (bins[us] != 0) std::fprintf(f, "%06zu %u\n", us, bins[us]);
+  }
+  std::fprintf(f, "# Min Latencies: %.3f\n# Max Latencies: %.3f\n# Histogram Overflows: %llu\n",
+               st.min_us(), st.max_us(), static_cast<unsigned long long>(st.overflows()));
+  return std::fclose(f) == 0 ? 0 : 1;
 }
 
 double median(std::vector<double> v) {
@@ -236,6 +286,7 @@ void print_distribution(const char* name, const JitterStats& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--slice-child") == 0) return slice_child(argc, argv);
   CLI::App app{"Executive wake-up latency vs cyclictest, interleaved"};
   double seconds = 20;
   int slices = 0;
@@ -253,6 +304,7 @@ int main(int argc, char** argv) {
   bool bare_process = false;
   bool vs_bare = false;
   bool null_arm = false;
+  bool fresh = false;
   double settle_ms = 0.0;
   double phase = ExecutiveConfig{}.deadline_phase;
   app.add_option("--seconds", seconds, "total measuring time, split equally between the sets")
@@ -285,6 +337,9 @@ int main(int argc, char** argv) {
   app.add_flag("--null", null_arm,
                "add a second cyclictest set: null_ratio_* = cyclictest / cyclictest in the same "
                "run, the spread any ratio here has by chance");
+  app.add_flag("--fresh", fresh,
+               "run each slice of ours in a freshly exec'd copy of this bench, as cyclictest's "
+               "slices run: the same process state on both sides");
   app.add_option("--settle-ms", settle_ms,
                  "sleep between slices, so what one slice leaves behind (a process's exit) has "
                  "finished before the next starts")
@@ -331,7 +386,9 @@ int main(int argc, char** argv) {
                     : !ours_turn || aa ? run_cyclictest(exe, loops, prio, interval_ns, cpu, slice)
                     : bare_process     ? run_bare_process(loops, prio, interval_ns, cpu, slice)
                     : bare             ? run_bare(loops, prio, interval_ns, cpu, slice)
-                           : run_ours(loops, prio, interval_ns, watchdog_ms, cpu, phase, slice);
+                    : fresh
+                        ? run_ours_fresh(loops, prio, interval_ns, watchdog_ms, cpu, phase, slice)
+                        : run_ours(loops, prio, interval_ns, watchdog_ms, cpu, phase, slice);
     if (!r.ok) {
       std::fprintf(stderr, "exo_bench_jitter: %s slice failed\n",
                    ours_turn ? "executive" : exe.c_str());
