@@ -102,6 +102,7 @@ class HoldTask final : public core::RtTask {
       r.theta_e = frame_.joints[0].angle_rad;
       r.dtheta_e = frame_.joints[0].velocity_rad_s;
       r.theta_d = hold_[0];
+      r.amp_scale = 1.0;  // no DMP cycle to scale in hold mode
       r.force = frame_.cuffs[0].force_n;
       r.torque = cmd_.torque_nm[0];
       r.mode = static_cast<std::uint32_t>(cmd_.mode);

@@ -19,7 +19,7 @@ struct TickRecord {
   double freq;           // AFO frequency [Hz]
   double amp;            // AFO amplitude [rad]
   double cost;           // eq. (5) immediate cost r [1]
-  double amp_scale;      // tracked amplitude scale r of the DMP cycle [1] (1 = untracked)
+  double amp_scale;      // tracked amplitude scale r of the DMP cycle [1] (1 = untracked or no DMP)
   std::uint32_t mode;    // strategy Mode
   std::uint32_t safety;  // SafetyState
   std::uint32_t cycle;
