@@ -31,6 +31,22 @@ def read(path):
     return cols
 
 
+def time_series(out, name, t, y, ylabel, title, band=None):
+    """One whole-run signal against time, saved as OUT/NAME; band draws ±band lines."""
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(t, y, lw=0.6)
+    if band is not None:
+        ax.axhline(band, color="r", ls=":", lw=1)
+        ax.axhline(-band, color="r", ls=":", lw=1)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, name), dpi=120)
+    plt.close(fig)
+
+
 def main(out):
     ticks = read(os.path.join(out, "ticks.csv"))
     cycles = read(os.path.join(out, "cycles.csv"))
@@ -89,29 +105,13 @@ def main(out):
     fig.savefig(os.path.join(out, "tracking.png"), dpi=120)
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    ax.plot(t, ticks["force"], lw=0.6)
-    ax.axhline(2, color="r", ls=":", lw=1)
-    ax.axhline(-2, color="r", ls=":", lw=1)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("F_int [N]")
-    ax.set_title("Interaction force")
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "force.png"), dpi=120)
-    plt.close(fig)
+    # The paper's Fig. 10 band: F_int within [-2, 2] N after convergence.
+    time_series(out, "force.png", t, ticks["force"], "F_int [N]", "Interaction force",
+                band=2.0)
     if "amp_scale" in ticks:
-        # The tracked amplitude scale r (θd = g + r (y − g)) beside the wearer's cycle peaks.
-        fig, ax = plt.subplots(figsize=(7, 3.5))
-        ax.plot(t, ticks["amp_scale"], lw=0.6, label="tracked scale r")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("amplitude scale r [1]")
-        ax.set_title("Amplitude tracking of the DMP cycle")
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "amplitude.png"), dpi=120)
-        plt.close(fig)
+        # The tracked amplitude scale r of the DMP cycle (θd = g + r (y − g)).
+        time_series(out, "amplitude.png", t, ticks["amp_scale"], "amplitude scale r [1]",
+                    "Amplitude tracking of the DMP cycle")
     print(f"plots written to {out}")
 
 

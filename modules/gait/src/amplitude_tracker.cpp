@@ -6,9 +6,9 @@
 namespace exo::gait {
 
 void AmplitudeTracker::set_limits(double lo, double hi) noexcept {
-  // NaN compares false everywhere: a non-finite limit falls back to 1 (no scaling that way).
-  lo_ = lo >= p_.scale_min && lo <= 1.0 ? lo : (lo < p_.scale_min ? p_.scale_min : 1.0);
-  hi_ = hi <= p_.scale_max && hi >= 1.0 ? hi : (hi > p_.scale_max ? p_.scale_max : 1.0);
+  // A NaN limit means no scaling that way.
+  lo_ = std::isnan(lo) ? 1.0 : std::clamp(lo, p_.scale_min, 1.0);
+  hi_ = std::isnan(hi) ? 1.0 : std::clamp(hi, 1.0, p_.scale_max);
 }
 
 double AmplitudeTracker::update(double x, double m, double freq_hz, double dt_s) noexcept {

@@ -107,9 +107,12 @@ void AssistTick::end_cycle(std::uint64_t tick) noexcept {
   ++cycle_;
 }
 
-bool AssistTick::policy_acceptable(const exo::primitives::DmpPolicy& p) const noexcept {
-  // Corrupted policies (non-finite or absurd weights, a goal outside the joint range) must never
-  // reach the DMP. The learner screens every rollout, so this guards the exchange itself.
+bool AssistTick::policy_acceptable(const PolicyMsg& m) const noexcept {
+  // Corrupted policies (non-finite or absurd weights, a goal outside the joint range, an
+  // amplitude-scale range without 1) must never reach the DMP. The learner screens every rollout,
+  // so this guards the exchange itself. NaN fails both range comparisons.
+  if (!(m.scale_lo <= 1.0) || !(m.scale_hi >= 1.0)) return false;
+  const exo::primitives::DmpPolicy& p = m.policy;
   double w_max = 0.0;
   for (double w : p.w) {
     if (!std::isfinite(w)) return false;
@@ -140,9 +143,7 @@ void AssistTick::refuse(const PolicyMsg& m, Refusal why, std::uint64_t tick) noe
 void AssistTick::take_next_policy(std::uint64_t tick) noexcept {
   PolicyMsg m;
   if (!ch_.policies.try_pop(m)) return;  // keep the running policy
-  // The scale range must contain 1 (NaN fails both comparisons): a corrupted range is refused
-  // like corrupted weights; the tracker clamps it to its own range anyway.
-  if (!policy_acceptable(m.policy) || !(m.scale_lo <= 1.0) || !(m.scale_hi >= 1.0)) {
+  if (!policy_acceptable(m)) {
     ++rejected_policies_;  // the running policy (or the zero-force law) stays
     refuse(m, Refusal::kUnacceptable, tick);
     return;
@@ -176,10 +177,7 @@ void AssistTick::take_next_policy(std::uint64_t tick) noexcept {
   have_policy_ = true;
   policy_id_ = m.id;
   if (mode_ == Mode::kAssist) {
-    last_assist_policy_ = m.policy;
-    last_assist_scale_lo_ = m.scale_lo;
-    last_assist_scale_hi_ = m.scale_hi;
-    last_assist_id_ = m.id;
+    last_assist_ = m;
     have_assist_policy_ = true;
   }
 }
@@ -199,9 +197,9 @@ void AssistTick::on_learner_stall(std::uint64_t tick) noexcept {
     refuse(m, Refusal::kNotRunnable, tick);
   }
   if (have_assist_policy_ && safety_.request(exo::core::SafetyState::kAssist)) {
-    dmp_.set_policy(last_assist_policy_);
-    amp_.set_limits(last_assist_scale_lo_, last_assist_scale_hi_);
-    policy_id_ = last_assist_id_;
+    dmp_.set_policy(last_assist_.policy);
+    amp_.set_limits(last_assist_.scale_lo, last_assist_.scale_hi);
+    policy_id_ = last_assist_.id;
     mode_ = Mode::kAssist;
   } else {
     mode_ = Mode::kTransparent;

@@ -83,57 +83,55 @@ exo::primitives::DmpPolicy Learner::policy_from(std::span<const double> x) const
   return p;
 }
 
-bool Learner::screen(const exo::primitives::DmpPolicy& p) const {
-  std::vector<double> y(kScreenSamples), yd(kScreenSamples);
-  const double omega = 2.0 * std::numbers::pi * feat_freq_;
-  dmp_.rollout(p, omega, y, yd);
-  const auto& s = cfg_.safety;
-  for (std::size_t i = 0; i < kScreenSamples; ++i) {
-    if (!std::isfinite(y[i]) || !std::isfinite(yd[i])) return false;
-    if (!exo::core::within_envelope(s, y[i], yd[i], 0.0)) return false;
-    if (!baseline_y_.empty() &&
-        std::abs(y[i] - baseline_y_[i]) > cfg_.protocol.max_rollout_deviation_rad) {
-      return false;
-    }
-  }
-  return true;
-}
-
-void Learner::scale_limits(const exo::primitives::DmpPolicy& p, double& lo, double& hi) const {
-  lo = hi = 1.0;
-  const auto& amp = cfg_.protocol.amplitude;
-  if (!amp.enabled) return;
+Learner::Screening Learner::screen(const exo::primitives::DmpPolicy& p) const {
   std::vector<double> y(kScreenSamples), yd(kScreenSamples);
   dmp_.rollout(p, 2.0 * std::numbers::pi * feat_freq_, y, yd);
-  // The RT tick runs g + r (y − g) at velocity r ẏ for the tracked r; the envelope is a box in
-  // (θ, θ̇), so the feasible r form one interval around 1 (when 1 is feasible): bisect its ends.
-  auto feasible = [&](double r) {
+  // The RT tick runs g + r (y − g) at velocity r ẏ for the tracked amplitude scale r (r = 1:
+  // the cycle as decoded).
+  auto inside = [&](double r) {
     for (std::size_t i = 0; i < kScreenSamples; ++i) {
+      if (!std::isfinite(y[i]) || !std::isfinite(yd[i])) return false;
       if (!exo::core::within_envelope(cfg_.safety, p.goal + r * (y[i] - p.goal), r * yd[i], 0.0))
         return false;
     }
     return true;
   };
-  if (!feasible(1.0)) return;
+  Screening s;
+  if (!inside(1.0)) return s;  // scale range [1, 1]: never scaled
+  s.ok = true;
+  for (std::size_t i = 0; i < kScreenSamples && !baseline_y_.empty(); ++i) {
+    if (std::abs(y[i] - baseline_y_[i]) > cfg_.protocol.max_rollout_deviation_rad) s.ok = false;
+  }
+  const auto& amp = cfg_.protocol.amplitude;
+  if (!amp.enabled) return s;
+  // The envelope is a box in (θ, θ̇), so the feasible r form one interval around 1: bisect its
+  // ends within the tracker's clamps.
   auto bound = [&](double far) {
-    if (feasible(far)) return far;
+    if (inside(far)) return far;
     double in = 1.0;
     for (int k = 0; k < 30; ++k) {
       const double mid = 0.5 * (in + far);
-      (feasible(mid) ? in : far) = mid;
+      (inside(mid) ? in : far) = mid;
     }
     return in;
   };
-  lo = bound(amp.scale_min);
-  hi = bound(amp.scale_max);
+  s.scale_lo = bound(amp.scale_min);
+  s.scale_hi = bound(amp.scale_max);
+  return s;
 }
 
 void Learner::publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id) {
+  publish(p, m, id, screen(p));
+}
+
+void Learner::publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id,
+                      const Screening& s) {
   PolicyMsg msg;
   msg.policy = p;
   msg.id = id;
   msg.mode = m;
-  scale_limits(p, msg.scale_lo, msg.scale_hi);
+  msg.scale_lo = s.scale_lo;
+  msg.scale_hi = s.scale_hi;
   if (m != Mode::kRollout) last_mode_msg_ = msg;
   // The ring holds a whole batch; a full ring means the RT side stopped consuming (fault): drop.
   (void)ch_.policies.try_push(msg);
@@ -153,7 +151,8 @@ void Learner::on_refusal(const CycleReport& r) {
     // A mode change (ASSIST, back to transparent) that could not run now: offer it again.
     if (r.refusal == Refusal::kNotRunnable && r.policy_id == last_mode_msg_.id &&
         last_mode_msg_.id != 0) {
-      publish(last_mode_msg_.policy, last_mode_msg_.mode, next_id_++);
+      publish(last_mode_msg_.policy, last_mode_msg_.mode, next_id_++,
+              {true, last_mode_msg_.scale_lo, last_mode_msg_.scale_hi});
     }
     return;
   }
@@ -165,7 +164,7 @@ void Learner::on_refusal(const CycleReport& r) {
   if (r.refusal == Refusal::kNotRunnable) {
     // Fine but not runnable now (drive off, learner stalled): the same sample, a new id.
     batch_ids_[k] = next_id_++;
-    publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k]);
+    publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k], batch_screen_[k]);
     return;
   }
   // Refused at the exchange: an infeasible sample. Safe exploration (the paper): an invalid
@@ -218,7 +217,7 @@ void Learner::on_report(const CycleReport& r) {
       if (!r.valid) {
         // A disturbed cycle says nothing about the policy: run the same sample again.
         batch_ids_[k] = next_id_++;
-        publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k]);
+        publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k], batch_screen_[k]);
         break;
       }
       batch_bins_[k].assign(r.bins.begin(), r.bins.begin() + r.n_bins);
@@ -294,22 +293,25 @@ void Learner::start_batch() {
   batch_done_.assign(K, false);
   batch_refusals_.assign(K, 0);
   batch_infeasible_.assign(K, false);
+  batch_screen_.assign(K, {});
   for (std::size_t k = 0; k < K; ++k) sample_slot(k);
 }
 
 void Learner::sample_slot(std::size_t k) {
-  bool ok = false;
-  for (std::uint32_t attempt = 0; attempt <= cfg_.protocol.max_resample && !ok; ++attempt) {
+  Screening& sc = batch_screen_[k];
+  sc = {};
+  for (std::uint32_t attempt = 0; attempt <= cfg_.protocol.max_resample && !sc.ok; ++attempt) {
     pi2_->sample(rng_, batch_x_[k]);  // clipped to the trained latent bounds
-    ok = screen(policy_from(batch_x_[k]));
-    if (!ok) ++stats_.rollouts_rejected;
+    sc = screen(policy_from(batch_x_[k]));
+    if (!sc.ok) ++stats_.rollouts_rejected;
   }
-  if (!ok) {  // nothing safe nearby: rerun the mean, which passed before
+  if (!sc.ok) {  // nothing safe nearby: rerun the mean, which passed before
     const auto& m = pi2_->mean();
     std::copy(m.data(), m.data() + dim_, batch_x_[k].begin());
+    sc = screen(policy_from(batch_x_[k]));  // for its scale range
   }
   batch_ids_[k] = next_id_++;
-  publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k]);
+  publish(policy_from(batch_x_[k]), Mode::kRollout, batch_ids_[k], sc);
 }
 
 void Learner::finish_batch(std::uint64_t cycle) {

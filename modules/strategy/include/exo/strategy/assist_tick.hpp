@@ -81,7 +81,7 @@ class AssistTick {
   void take_next_policy(std::uint64_t tick) noexcept;
   void on_learner_stall(std::uint64_t tick) noexcept;
   void refuse(const PolicyMsg& m, Refusal why, std::uint64_t tick) noexcept;
-  bool policy_acceptable(const exo::primitives::DmpPolicy& p) const noexcept;
+  bool policy_acceptable(const PolicyMsg& m) const noexcept;
 
   AssistConfig cfg_;
   Channels& ch_;
@@ -116,9 +116,7 @@ class AssistTick {
   std::uint64_t learner_fallback_tick_ = 0;
   bool stall_handled_ = false;
   // The last policy that ran in ASSIST: what a stalled learner falls back to.
-  exo::primitives::DmpPolicy last_assist_policy_{};
-  double last_assist_scale_lo_ = 1.0, last_assist_scale_hi_ = 1.0;
-  std::uint32_t last_assist_id_ = 0;
+  PolicyMsg last_assist_{};
   bool have_assist_policy_ = false;
   bool tde_idle_ = false;  // the last tick ran SAC, not TDE-CFONTSM (reset on resuming)
   double sum_sq_track_ = 0.0, sum_sq_force_ = 0.0, max_abs_force_ = 0.0;

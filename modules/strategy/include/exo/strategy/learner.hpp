@@ -117,12 +117,18 @@ class Learner {
   void start_batch();
   void finish_batch(std::uint64_t cycle);
   void enter_assist(std::uint64_t cycle, bool converged);
-  bool screen(const exo::primitives::DmpPolicy& p) const;
-  // Range [lo, hi] ∋ 1 of amplitude scales the RT tick may apply to p (PolicyMsg::scale_lo/hi)
-  // with the scaled cycle inside the safety envelope; [1, 1] with tracking off.
-  void scale_limits(const exo::primitives::DmpPolicy& p, double& lo, double& hi) const;
+  // One rollout of p, read twice: does it pass screening (finite, inside the safety envelope,
+  // within max_rollout_deviation_rad of the GPR estimate), and over which amplitude scales
+  // [scale_lo, scale_hi] ∋ 1 the RT tick may run it inside the envelope (PolicyMsg::scale_lo/hi;
+  // [1, 1] with tracking off or outside the envelope even unscaled).
+  struct Screening {
+    bool ok = false;
+    double scale_lo = 1.0, scale_hi = 1.0;
+  };
+  Screening screen(const exo::primitives::DmpPolicy& p) const;
   exo::primitives::DmpPolicy policy_from(std::span<const double> x) const;
-  void publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id);
+  void publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id);  // screens p
+  void publish(const exo::primitives::DmpPolicy& p, Mode m, std::uint32_t id, const Screening& s);
 
   LearnerConfig cfg_;
   const exo::learning::Model& model_;
@@ -150,6 +156,7 @@ class Learner {
   std::vector<bool> batch_done_;
   std::vector<std::uint32_t> batch_refusals_;  // RT refusals (kUnacceptable) per slot
   std::vector<bool> batch_infeasible_;         // slot given up: worst cost of the batch
+  std::vector<Screening> batch_screen_;        // each slot's screening (its scale range)
   PolicyMsg last_mode_msg_{};                  // last non-rollout policy published
   std::vector<double> baseline_y_;  // θd of the GPR estimate over one cycle (screening reference)
   exo::primitives::DmpPolicy mean_policy_{};
