@@ -4,7 +4,7 @@
 # fuzz_* (declared with exo_add_fuzzer in tests/fuzz/*.cmake, whoever wrote it).
 #
 # Usage: ci/fuzz.sh [seconds per target, default 30] [target-name-regex, default .]
-#   EXO_FUZZ_JOBS   build parallelism (default 2)
+#   EXO_FUZZ_JOBS   build parallelism and fuzzers run side by side (default 2)
 # Seed corpus: tests/fuzz/corpus/<name without fuzz_>/ (or its longest '_' prefix that exists);
 # new inputs go to build/asan/corpus/<name>/, crashes to build/asan/artifacts/<name>/.
 # Exit status: non-zero if any target crashed or failed to build.
@@ -27,13 +27,17 @@ if [ "${#targets[@]}" -eq 0 ]; then
 fi
 echo "fuzz targets: ${targets[*]}"
 
+# Build every target first (one ninja run shares the libraries), then run them JOBS at a time:
+# each fuzzer is one single-threaded process, so on 2 cores two run side by side in the time of one.
 status=0
 declare -a summary
-for t in "${targets[@]}"; do
-  if ! cmake --build "$B" --target "$t" -j "$JOBS" >"$B/$t.build.log" 2>&1; then
-    echo "BUILD FAILED: $t (see $B/$t.build.log)"; tail -20 "$B/$t.build.log"
-    summary+=("$t: build failed"); status=1; continue
-  fi
+if ! cmake --build "$B" --target "${targets[@]}" -j "$JOBS" >"$B/fuzz.build.log" 2>&1; then
+  echo "BUILD FAILED (see $B/fuzz.build.log)"; grep -m20 -E "error|FAILED" "$B/fuzz.build.log"
+  exit 1
+fi
+
+run_target() {  # run_target <target>: writes $B/<t>.fuzz.log and $B/<t>.fuzz.rc
+  local t="$1" exe name seed probe work art rc=0
   exe=$(find "$B" -type f -name "$t" -perm -u+x | head -1)
   name=${t#fuzz_}
   seed=""
@@ -46,9 +50,20 @@ for t in "${targets[@]}"; do
   work="$B/corpus/$t"; art="$B/artifacts/$t"
   mkdir -p "$work" "$art"
   echo "== $t for ${SECS}s (seed: ${seed:-none})"
-  # -rss_limit_mb guards against memory blowups; -max_len covers the largest real config file.
-  if "$exe" "$work" ${seed:+"$seed"} -max_total_time="$SECS" -max_len=16384 -rss_limit_mb=2048 \
-      -timeout=10 -print_final_stats=1 -artifact_prefix="$art/" >"$B/$t.fuzz.log" 2>&1; then
+  "$exe" "$work" ${seed:+"$seed"} -max_total_time="$SECS" -max_len=16384 -rss_limit_mb=2048 \
+    -timeout=10 -print_final_stats=1 -artifact_prefix="$art/" >"$B/$t.fuzz.log" 2>&1 || rc=$?
+  echo "$rc" >"$B/$t.fuzz.rc"
+}
+
+for t in "${targets[@]}"; do
+  while (( $(jobs -rp | wc -l) >= JOBS )); do wait -n || true; done
+  run_target "$t" &
+done
+wait
+
+for t in "${targets[@]}"; do
+  work="$B/corpus/$t"; art="$B/artifacts/$t"
+  if [[ "$(cat "$B/$t.fuzz.rc" 2>/dev/null)" == 0 ]]; then
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$B/$t.fuzz.log")
     cov=$(grep -o 'cov: [0-9]*' "$B/$t.fuzz.log" | tail -1)
     summary+=("$t: ok, ${runs:-?} runs, ${cov:-cov ?}, corpus $(ls "$work" | wc -l) files")
@@ -57,6 +72,6 @@ for t in "${targets[@]}"; do
     summary+=("$t: CRASH (artifacts in $art, log $B/$t.fuzz.log)"); status=1
   fi
 done
-echo "---- fuzz summary (${SECS}s per target)"
+echo "---- fuzz summary (${SECS}s per target, $JOBS at a time)"
 printf '%s\n' "${summary[@]}"
 exit $status

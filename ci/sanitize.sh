@@ -52,22 +52,53 @@ run_preset() {
     fail=1; return
   fi
   echo "    built in $(( $(date +%s) - t0 )) s"
+  # Run the executables $jobs at a time (each is one process; the sanitizers slow them 2-10x).
+  # The longest, the strategy integration test, is split into $jobs gtest shards so it does not
+  # run alone at the end.
+  local -a specs=()
   for t in "${targets[@]}"; do
     local exe
     exe=$(find "$dir/tests" -type f -name "$t" -perm -u+x | head -1)
     if [[ -z "$exe" ]]; then summary+=("$preset $t: NOT FOUND"); fail=1; continue; fi
-    local log="$dir/$t.log" t1=$(date +%s)
-    local filter="$filter_out"
-    [[ -n "${ONLY[$preset:$t]:-}" ]] && filter="${ONLY[$preset:$t]}$filter_out"
-    if EXO_CONFIG_DIR="$PWD/config" "$exe" --gtest_filter="$filter" >"$log" 2>&1; then
+    local shards=1
+    [[ "$t" == exo_strategy_integration_tests ]] && shards=$jobs
+    for ((k = 0; k < shards; ++k)); do
+      if (( shards > 1 )); then specs=("$t $exe $k $shards" "${specs[@]}"); else specs+=("$t $exe $k $shards"); fi
+    done
+  done
+  for spec in "${specs[@]}"; do
+    while (( $(jobs -rp | wc -l) >= jobs )); do wait -n; done
+    run_one "$preset" $spec &
+  done
+  wait
+  for spec in "${specs[@]}"; do
+    read -r t exe k shards <<<"$spec"
+    local log="$dir/$t.$k.log" what="$t"
+    (( shards > 1 )) && what="$t (shard $((k + 1))/$shards)"
+    local rc; rc=$(cat "$log.rc" 2>/dev/null || echo 1)
+    if [[ "$rc" == 0 ]]; then
       local n; n=$(grep -oE '\[  PASSED  \] [0-9]+' "$log" | grep -oE '[0-9]+' || echo 0)
-      summary+=("$preset $t: ok ($n tests, $(( $(date +%s) - t1 )) s)")
+      summary+=("$preset $what: ok ($n tests, $(cat "$log.s") s)")
     else
       fail=1
-      summary+=("$preset $t: FAILED ($(( $(date +%s) - t1 )) s, see $log)")
+      summary+=("$preset $what: FAILED ($(cat "$log.s" 2>/dev/null) s, see $log)")
       grep -m5 -E "ERROR: (Address|Thread|Leak)Sanitizer|runtime error|WARNING: ThreadSanitizer|\[  FAILED  \]" "$log"
     fi
   done
+}
+
+# run_one <preset> <test> <exe> <shard> <shards>: one executable (or one gtest shard of it);
+# writes build/<preset>/<test>.<shard>.log, .rc (exit status) and .s (seconds).
+run_one() {
+  local preset="$1" t="$2" exe="$3" k="$4" shards="$5"
+  local log="build/$preset/$t.$k.log" t1 rc=0
+  t1=$(date +%s)
+  local filter="$filter_out"
+  [[ -n "${ONLY[$preset:$t]:-}" ]] && filter="${ONLY[$preset:$t]}$filter_out"
+  EXO_CONFIG_DIR="$PWD/config" GTEST_TOTAL_SHARDS="$shards" GTEST_SHARD_INDEX="$k" \
+    "$exe" --gtest_filter="$filter" >"$log" 2>&1 || rc=$?
+  echo "$rc" >"$log.rc"
+  echo $(( $(date +%s) - t1 )) >"$log.s"
 }
 
 if [[ "$which" == asan || "$which" == all ]]; then

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "exo/learning/rng.hpp"
+#include "symmetric_eigen.hpp"
 
 namespace exo::learning {
 
@@ -90,9 +91,8 @@ Dataset augment(const Gpr& gpr, const Eigen::MatrixXd& Q, const Dataset& demos, 
     R.row(i) = Y.row(i) - out.transpose();
   }
   const Eigen::MatrixXd C = R.transpose() * R / static_cast<double>(n - 1);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
-  const Eigen::MatrixXd A =
-      es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  const detail::SymmetricEigen es = detail::symmetric_eigen(C);
+  const Eigen::MatrixXd A = es.vectors * es.values.cwiseMax(0.0).cwiseSqrt().asDiagonal();
   Rng rng(seed);
   Eigen::VectorXd e(m);
   for (Eigen::Index i = 0; i < Q.rows(); ++i) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "symmetric_eigen.hpp"
+
 namespace exo::learning {
 
 PcaMap::PcaMap(Eigen::VectorXd mean, Eigen::VectorXd scale, Eigen::MatrixXd components,
@@ -32,11 +34,11 @@ PcaMap PcaMap::fit(const Eigen::MatrixXd& data, std::size_t latent, double margi
   const Eigen::MatrixXd X =
       (data.rowwise() - mu.transpose()).array().rowwise() / s.transpose().array();
   const Eigen::MatrixXd C = X.transpose() * X / static_cast<double>(X.rows());
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(C);
+  const detail::SymmetricEigen es = detail::symmetric_eigen(C);
   const auto L = static_cast<Eigen::Index>(latent);
   Eigen::MatrixXd V(d, L);
   for (Eigen::Index k = 0; k < L; ++k) {  // eigenvalues ascend: take from the end
-    Eigen::VectorXd v = es.eigenvectors().col(d - 1 - k);
+    Eigen::VectorXd v = es.vectors.col(d - 1 - k);
     Eigen::Index imax = 0;
     v.cwiseAbs().maxCoeff(&imax);
     if (v(imax) < 0) v = -v;

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "symmetric_eigen.hpp"
+
 namespace exo::learning {
 
 void Pi2CmaParams::validate() const {
@@ -48,11 +50,11 @@ void Pi2Cma::bound_covariance() {
   // S = D⁻¹ Σ D⁻¹ is Σ in box-normalised coordinates; clip its spectrum.
   Eigen::MatrixXd S = inv.asDiagonal() * cov_ * inv.asDiagonal();
   S = (0.5 * (S + S.transpose())).eval();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
+  const detail::SymmetricEigen es = detail::symmetric_eigen(S);
   Eigen::VectorXd ev =
-      es.eigenvalues().cwiseMax(p_.min_std * p_.min_std).cwiseMin(p_.max_std * p_.max_std);
+      es.values.cwiseMax(p_.min_std * p_.min_std).cwiseMin(p_.max_std * p_.max_std);
   ev = ev.cwiseMax(p_.min_eig_ratio * ev.maxCoeff());
-  S = es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+  S = es.vectors * ev.asDiagonal() * es.vectors.transpose();
   S = (0.5 * (S + S.transpose())).eval();
   const Eigen::MatrixXd c = range.asDiagonal() * S * range.asDiagonal();
   cov_ = 0.5 * (c + c.transpose());  // exactly symmetric (no aliasing with cov_)
