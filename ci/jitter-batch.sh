@@ -56,16 +56,20 @@ tmp=$(mktemp); printf '%s\n' "${rows[@]}" >"$tmp"
 /usr/bin/python3 - "$tmp" <<'EOF'
 import json, statistics, sys
 by = {"inproc": [], "fresh": []}
-print("| run | design | ours p50 / p99 [us] | cyclictest p50 / p99 [us] | ratio p50 | ratio p99 | null ratio p99 |")
-print("|---|---|---|---|---|---|---|")
+print("| run | design | ours p50 / p99 [us] | cyclictest p50 / p99 [us] | ratio p50 | ratio p99 "
+      "| p99 90 % interval | p99 goal | null ratio p99 | null 90 % interval |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for line in open(sys.argv[1]):
     mode, js = line.split(" ", 1)
     r = json.loads(js)
     by[mode].append(r)
     o, c = r["ours"], r["cyclictest"]
+    ci = r.get("ratio_p99_ci90", [float("nan")] * 2)
+    cn = r.get("null_ratio_p99_ci90", [float("nan")] * 2)
     print(f"| {len(by[mode])} | {mode} | {o['p50_us']:.0f} / {o['p99_us']:.0f} | "
           f"{c['p50_us']:.0f} / {c['p99_us']:.0f} | {r['ratio_p50']:.2f} | {r['ratio_p99']:.2f} | "
-          f"{r['null_ratio_p99']:.2f} |")
+          f"{ci[0]:.2f}-{ci[1]:.2f} | {r.get('goal_p99', '?')} | {r['null_ratio_p99']:.2f} | "
+          f"{cn[0]:.2f}-{cn[1]:.2f} |")
 print()
 for mode, rs in by.items():
     if not rs:
@@ -73,7 +77,10 @@ for mode, rs in by.items():
     def med(k):
         return statistics.median(x[k] for x in rs)
     over = sum(x["ratio_p99"] > 1.2 for x in rs)
+    goals = {g: sum(x.get("goal_p99") == g for x in rs) for g in ("met", "undecided", "missed")}
     print(f"{mode}: median ratio p50 {med('ratio_p50'):.2f}, p99 {med('ratio_p99'):.2f} "
-          f"({over} of {len(rs)} runs above 1.2); null p99 {med('null_ratio_p99'):.2f}")
+          f"({over} of {len(rs)} runs above 1.2); null p99 {med('null_ratio_p99'):.2f}; "
+          f"p99 goal by interval: {goals['met']} met, {goals['undecided']} undecided, "
+          f"{goals['missed']} missed")
 EOF
 rm -f "$tmp"

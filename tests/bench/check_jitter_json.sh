@@ -31,5 +31,15 @@ for k in ("p50", "p99", "p999", "max"):
     if "null" in j:
         rn, an = j["null_ratio_" + k], j["null"][k + "_us"]
         assert abs(rn - an / b) <= 1e-3 * rn + 1e-3, f"null_ratio_{k} {rn} != {an}/{b}"
+# The bootstrap intervals and the verdicts they give (slice_bootstrap.hpp).
+for k, limit in (("p50", 1.1), ("p99", 1.2)):
+    lo, hi = j[f"ratio_{k}_ci90"]
+    assert 0 < lo <= hi, f"ratio_{k}_ci90 {lo} .. {hi}"
+    want = "met" if hi <= limit else "missed" if lo > limit else "undecided"
+    got = j["goal_" + k]
+    assert got == want, f"goal_{k} {got} for {lo} .. {hi}"
+if "null" in j:
+    lo, hi = j["null_ratio_p99_ci90"]
+    assert 0 < lo <= hi, f"null_ratio_p99_ci90 {lo} .. {hi}"
 print("ok:", ", ".join(f"{s} {n[s]} samples" for s in sets))
 '

@@ -22,3 +22,10 @@ if(EXO_BUILD_BENCH)
   exo_add_bench(exo_bench_executive SOURCES ${CMAKE_CURRENT_LIST_DIR}/executive_bench.cpp
                 LIBS exo_core benchmark::benchmark_main)
 endif()
+
+# The bench's slice bootstrap (slice_bootstrap.hpp) against known answers: exact ratios,
+# coverage of the interval when both sides are alike, power against a truly slower side.
+if(EXO_BUILD_TESTS)
+  exo_add_test(exo_bench_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/slice_bootstrap_test.cpp
+               LIBS exo_core)
+endif()

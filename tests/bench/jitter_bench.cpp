@@ -48,6 +48,7 @@
 #include "exo/core/executive.hpp"
 #include "exo/core/jitter_stats.hpp"
 #include "exo/core/monotonic_clock.hpp"
+#include "slice_bootstrap.hpp"
 
 namespace {
 using namespace exo::core;
@@ -368,6 +369,8 @@ int main(int argc, char** argv) {
   // lands in one slice moves the pooled p99 of that side; the median over pairs is robust to it.
   std::vector<double> pair_p50, pair_p99, null_p99;
   JitterSummary pair_ours{}, pair_cyc{}, pair_nul{};
+  // Every slice's histogram, per set, for the bootstrap intervals of the ratios.
+  std::vector<exo::bench::SparseHist> slice_hists[3];
   // Slot roles: 0 = ours (or its control), 1 = the reference, 2 = the null set (cyclictest).
   static constexpr int kOrders[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1},
                                         {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
@@ -398,6 +401,7 @@ int main(int argc, char** argv) {
     JitterSummary* const last[3] = {&pair_ours, &pair_cyc, &pair_nul};
     std::uint64_t* const over[3] = {&ours_over, &cyc_over, &nul_over};
     set[role]->merge(slice);
+    slice_hists[role].push_back(exo::bench::sparse(slice));
     *last[role] = slice.summary();
     *over[role] += r.overruns;
     if (s % group == group - 1 && pair_cyc.p50_us > 0 && pair_cyc.p99_us > 0) {
@@ -430,6 +434,21 @@ int main(int argc, char** argv) {
   const double m50 = median(pair_p50), m99 = median(pair_p99);
   std::printf("median over %zu slice %s of ours/cyclictest: p50 %s  p99 %s\n", pair_p99.size(),
               null_arm ? "triples" : "pairs", ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str());
+  // How far the pooled ratios move by chance in this run (bootstrap over slices, 90 %), and what
+  // the run can say about the goal: ours <= 1.1 x cyclictest at p50, <= 1.2 x at p99.
+  using exo::bench::bootstrap_ratio;
+  using exo::bench::verdict;
+  const auto ci50 = bootstrap_ratio(slice_hists[0], slice_hists[1], 0.50, 0.90, 2000, 1);
+  const auto ci99 = bootstrap_ratio(slice_hists[0], slice_hists[1], 0.99, 0.90, 2000, 2);
+  std::printf(
+      "90%% interval (bootstrap over slices) of ours/cyclictest: p50 %.3f .. %.3f (goal "
+      "<= 1.1: %s)  p99 %.3f .. %.3f (goal <= 1.2: %s)\n",
+      ci50.lo, ci50.hi, verdict(ci50, 1.1), ci99.lo, ci99.hi, verdict(ci99, 1.2));
+  char ci_json[256];
+  std::snprintf(ci_json, sizeof ci_json,
+                ",\"ratio_p50_ci90\":[%.3f,%.3f],\"ratio_p99_ci90\":[%.3f,%.3f],"
+                "\"goal_p50\":\"%s\",\"goal_p99\":\"%s\"",
+                ci50.lo, ci50.hi, ci99.lo, ci99.hi, verdict(ci50, 1.1), verdict(ci99, 1.2));
   std::string null_json;
   if (null_arm) {
     const JitterSummary n = nul.summary();
@@ -444,14 +463,20 @@ int main(int argc, char** argv) {
                 ",\"null_ratio_p999\":" + ratio(n.p999_us, b.p999_us) +
                 ",\"null_ratio_max\":" + ratio(n.max_us, b.max_us) +
                 ",\"pair_median_null_ratio_p99\":" + ratio(median(null_p99), 1.0);
+    // The same interval for cyclictest against itself: a calibration of the one above.
+    const auto cin = bootstrap_ratio(slice_hists[2], slice_hists[1], 0.99, 0.90, 2000, 3);
+    std::printf("90%% interval of cyclictest2/cyclictest p99: %.3f .. %.3f\n", cin.lo, cin.hi);
+    char buf[96];
+    std::snprintf(buf, sizeof buf, ",\"null_ratio_p99_ci90\":[%.3f,%.3f]", cin.lo, cin.hi);
+    null_json += buf;
   }
   std::printf(
       "{\"ours\":%s,\"cyclictest\":%s,\"ratio_p50\":%s,\"ratio_p99\":%s,\"ratio_p999\":%s,"
       "\"ratio_max\":%s,\"pairs\":%zu,\"pair_median_ratio_p50\":%s,"
-      "\"pair_median_ratio_p99\":%s%s}\n",
+      "\"pair_median_ratio_p99\":%s%s%s}\n",
       dist_json(ours, ours_over).c_str(), dist_json(cyc, cyc_over).c_str(),
       ratio(a.p50_us, b.p50_us).c_str(), ratio(a.p99_us, b.p99_us).c_str(),
       ratio(a.p999_us, b.p999_us).c_str(), ratio(a.max_us, b.max_us).c_str(), pair_p99.size(),
-      ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str(), null_json.c_str());
+      ratio(m50, 1.0).c_str(), ratio(m99, 1.0).c_str(), ci_json, null_json.c_str());
   return 0;
 }
