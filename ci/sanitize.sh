@@ -92,6 +92,7 @@ run_preset() {
 run_one() {
   local preset="$1" t="$2" exe="$3" k="$4" shards="$5"
   local log="build/$preset/$t.$k.log" t1 rc=0
+  rm -f "$log.rc"  # a result left by an earlier run must not stand in for this one
   t1=$(date +%s)
   local filter="$filter_out"
   [[ -n "${ONLY[$preset:$t]:-}" ]] && filter="${ONLY[$preset:$t]}$filter_out"

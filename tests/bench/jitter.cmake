@@ -24,8 +24,9 @@ if(EXO_BUILD_BENCH)
 endif()
 
 # The bench's slice bootstrap (slice_bootstrap.hpp) against known answers: exact ratios,
-# coverage of the interval when both sides are alike, power against a truly slower side.
-if(EXO_BUILD_TESTS)
+# coverage of the interval when both sides are alike, power against a truly slower side. Built
+# with the bench it serves (host only; under qemu it only cost the cross steps ~10 s).
+if(EXO_BUILD_TESTS AND EXO_BUILD_BENCH)
   exo_add_test(exo_bench_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/slice_bootstrap_test.cpp
                LIBS exo_core)
 endif()
