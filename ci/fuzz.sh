@@ -51,6 +51,7 @@ run_target() {  # run_target <target>: writes $B/<t>.fuzz.log and $B/<t>.fuzz.rc
   mkdir -p "$work" "$art"
   rm -f "$B/$t.fuzz.rc"  # a result left by an earlier run must not stand in for this one
   echo "== $t for ${SECS}s (seed: ${seed:-none})"
+  # -rss_limit_mb guards against memory blowups; -max_len covers the largest real config file.
   "$exe" "$work" ${seed:+"$seed"} -max_total_time="$SECS" -max_len=16384 -rss_limit_mb=2048 \
     -timeout=10 -print_final_stats=1 -artifact_prefix="$art/" >"$B/$t.fuzz.log" 2>&1 || rc=$?
   echo "$rc" >"$B/$t.fuzz.rc"

@@ -9,6 +9,9 @@
 // same nearest-rank percentiles. The last line of stdout is one JSON object:
 //   {"ours":{min_us,p50_us,p99_us,p999_us,max_us,samples,overruns},"cyclictest":{...},
 //    "ratio_p50":..,"ratio_p99":..,"ratio_p999":..,"ratio_max":..}   (ratio = ours / cyclictest)
+// Added to it: "ratio_p50_ci90" and "ratio_p99_ci90", 90 % paired bootstrap intervals over the
+// interleaved slices, and "goal_p50" / "goal_p99": "met", "missed" or "undecided" against the
+// goal (<= 1.1 / <= 1.2) by that interval (slice_bootstrap.hpp).
 // overruns: ours = the executive's overrun count (tick ended after the next deadline);
 // cyclictest = samples whose latency was >= one interval (a whole period missed), from its
 // histogram.
@@ -20,8 +23,9 @@
 //   --vs-bare       ours against the bare thread loop (in the slots of cyclictest).
 // The reference's own spread, in the same run:
 //   --null          a third set of slices runs cyclictest again; the JSON adds "null" and
-//                   null_ratio_* (second cyclictest set / first). ours/cyclictest can only be
-//                   read against how far cyclictest/cyclictest strays (docs/executive.md,
+//                   null_ratio_* (second cyclictest set / first; null_ratio_p99_ci90 its
+//                   interval). ours/cyclictest can only be read against how far
+//                   cyclictest/cyclictest strays (docs/executive.md,
 //                   session 5: on this VM as far as ours).
 // The same process state on both sides:
 //   --fresh         each slice of ours runs in a freshly exec'd copy of this bench (as each

@@ -78,7 +78,9 @@ inline RatioInterval bootstrap_ratio(const std::vector<SparseHist>& a,
 
 // What a run can say about "ratio <= limit": met (the whole interval is within it), missed (the
 // whole interval is above it) or undecided (the run's own chance spread straddles the limit).
+// An empty interval ({0, 0}: no slices, or a reference percentile of 0) decides nothing.
 inline const char* verdict(const RatioInterval& ci, double limit) {
+  if (!(ci.hi > 0.0)) return "undecided";
   if (ci.hi <= limit) return "met";
   if (ci.lo > limit) return "missed";
   return "undecided";

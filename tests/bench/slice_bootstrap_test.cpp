@@ -139,6 +139,7 @@ TEST(SliceBootstrap, VerdictReadsTheIntervalAgainstTheLimit) {
   EXPECT_STREQ(exo::bench::verdict({0.8, 1.1}, 1.2), "met");
   EXPECT_STREQ(exo::bench::verdict({1.21, 1.5}, 1.2), "missed");
   EXPECT_STREQ(exo::bench::verdict({0.9, 1.3}, 1.2), "undecided");
+  EXPECT_STREQ(exo::bench::verdict({}, 1.2), "undecided");  // no interval: nothing decided
 }
 
 }  // namespace
