@@ -103,18 +103,19 @@ TEST(SliceBootstrap, UnequalSidesGiveNoInterval) {
 }
 
 // Calibration: when both sides come from the same process, the 90 % interval must contain 1 in
-// about 90 % of runs; a narrower one would call chance a difference. With a host state that
-// drifts 3x over the run, shared by the two slices of a pair, the paired resampling keeps the
+// at least about 90 % of runs; a narrower one would call chance a difference. With a host state
+// that drifts 3x over the run, shared by the two slices of a pair, the paired resampling keeps the
 // coverage and the drift does not widen the interval: it cancels in the ratio, as it does in
 // the measured one.
 TEST(SliceBootstrap, NinetyPercentIntervalCoversTheTruthAlsoUnderDrift) {
   std::mt19937_64 rng(7);
   const Calibration still = calibrate(rng, 30.0, 30.0);
   const Calibration drift = calibrate(rng, 20.0, 60.0);
-  EXPECT_GE(still.coverage, 0.78);
-  EXPECT_LE(still.coverage, 0.99);
-  EXPECT_GE(drift.coverage, 0.78);
-  EXPECT_LE(drift.coverage, 0.99);
+  // Measured: 0.98 and 0.98. The interval is conservative: with 1 µs bins the two p99s often
+  // fall in the same bin, and the ratio is then exactly 1. 0.85 is 2 sd below the nominal 0.9
+  // for 120 runs; an interval that shrank to the point estimate would cover far less.
+  EXPECT_GE(still.coverage, 0.85);
+  EXPECT_GE(drift.coverage, 0.85);
   EXPECT_LT(drift.mean_width, 1.5 * still.mean_width)
       << drift.mean_width << " with drift, " << still.mean_width << " without";
 }
