@@ -52,19 +52,15 @@ run_preset() {
     fail=1; return
   fi
   echo "    built in $(( $(date +%s) - t0 )) s"
-  # Run the executables $jobs at a time (each is one process; the sanitizers slow them 2-10x).
-  # The longest, the strategy integration test, is split into $jobs gtest shards so it does not
-  # run alone at the end.
+  # Run $jobs processes at a time (the sanitizers slow the tests 2-10x). Every executable is split
+  # into $jobs gtest shards, so a long one (the strategy integration test, 65 s under ASan) does
+  # not run alone at the end; the callers list the long ones first.
   local -a specs=()
   for t in "${targets[@]}"; do
     local exe
     exe=$(find "$dir/tests" -type f -name "$t" -perm -u+x | head -1)
     if [[ -z "$exe" ]]; then summary+=("$preset $t: NOT FOUND"); fail=1; continue; fi
-    local shards=1
-    [[ "$t" == exo_strategy_integration_tests ]] && shards=$jobs
-    for ((k = 0; k < shards; ++k)); do
-      if (( shards > 1 )); then specs=("$t $exe $k $shards" "${specs[@]}"); else specs+=("$t $exe $k $shards"); fi
-    done
+    for ((k = 0; k < jobs; ++k)); do specs+=("$t $exe $k $jobs"); done
   done
   for spec in "${specs[@]}"; do
     while (( $(jobs -rp | wc -l) >= jobs )); do wait -n; done
@@ -103,11 +99,11 @@ run_one() {
 }
 
 if [[ "$which" == asan || "$which" == all ]]; then
-  run_preset asan "${unit[@]}" "${integ[@]}"
+  run_preset asan "${integ[@]}" "${unit[@]}"
 fi
 if [[ "$which" == tsan || "$which" == all ]]; then
   tsan_targets=()
-  for t in "${unit[@]}" "${integ[@]}"; do
+  for t in "${integ[@]}" "${unit[@]}"; do
     skip=0; for s in "${SKIP_TSAN[@]}"; do [[ "$t" == "$s" ]] && skip=1; done
     if (( skip )); then summary+=("tsan $t: skipped (single-threaded computation)"); else tsan_targets+=("$t"); fi
   done

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -111,6 +112,9 @@ TEST(SliceBootstrap, NinetyPercentIntervalCoversTheTruthAlsoUnderDrift) {
   std::mt19937_64 rng(7);
   const Calibration still = calibrate(rng, 30.0, 30.0);
   const Calibration drift = calibrate(rng, 20.0, 60.0);
+  // The figures docs/executive.md quotes (0.98 and 0.98 coverage) are printed here.
+  std::printf("coverage %.3f (mean width %.3f) without drift, %.3f (%.3f) with drift\n",
+              still.coverage, still.mean_width, drift.coverage, drift.mean_width);
   // Measured: 0.98 and 0.98. The interval is conservative: with 1 µs bins the two p99s often
   // fall in the same bin, and the ratio is then exactly 1. 0.85 is 2 sd below the nominal 0.9
   // for 120 runs; an interval that shrank to the point estimate would cover far less.
